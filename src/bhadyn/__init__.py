@@ -1,0 +1,30 @@
+"""bhadyn — dynamics of a drill string's bottom hole assembly in horizontal and deviated wells.
+
+All values are SI inside the package (m, kg, s, N, Pa, rad); see :mod:`bhadyn.config` for the
+input conventions and :mod:`bhadyn.mesh` for the axes and DOF order.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .config import BHAModel, ModelError, default_model, load_model
+
+
+class BhadynWarning(UserWarning):
+    """Warnings issued by bhadyn (turned into errors in the test suite)."""
+
+
+try:
+    __version__ = version("bhadyn")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0.0.0+unknown"
+
+__all__ = [
+    "BHAModel",
+    "BhadynWarning",
+    "ModelError",
+    "__version__",
+    "default_model",
+    "load_model",
+]
