@@ -1,0 +1,234 @@
+"""Global sparse matrices, loads, axial force and constraints of a model.
+
+Builds the :class:`System` that solvers consume: sparse ``M``, ``K`` (elastic plus the
+geometric stiffness of the static axial force), ``G`` (gyroscopic, per rad/s of spin about
++z), Rayleigh ``C = α M + β K``, the static load vector (buoyed weight and WOB), the nodal
+contact data and the constrained DOFs. Conventions as in :mod:`bhadyn.mesh`; all values SI.
+
+Axial force ``N`` is positive in tension: at the bit ``N(0) = −WOB`` and, going up, each
+element carries the buoyed weight below it along the hole, ``N(s) = −WOB + ∫₀ˢ w_b cos(i) ds``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from .config import GRAVITY, BHAModel
+from .elements import distributed_load_vectors, element_matrices, shear_coefficient
+from .mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ, Mesh, build_mesh
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+__all__ = ["System", "build_system", "scatter", "axial_force", "constrained_dofs", "to_banded"]
+
+
+def _element_dofs(n_elem: int) -> IntArray:
+    """Global DOFs of each element, shape (n_elem, 12)."""
+    return DOF_PER_NODE * np.arange(n_elem)[:, None] + np.arange(12)[None, :]
+
+
+def scatter(elem: FloatArray, n_dof: int) -> sp.csr_matrix:
+    """Assemble element matrices (n_elem, 12, 12) into a sparse (n_dof, n_dof) matrix."""
+    dofs = _element_dofs(elem.shape[0])
+    rows = np.broadcast_to(dofs[:, :, None], elem.shape).ravel()
+    cols = np.broadcast_to(dofs[:, None, :], elem.shape).ravel()
+    return sp.coo_matrix((elem.ravel(), (rows, cols)), shape=(n_dof, n_dof)).tocsr()
+
+
+def scatter_vector(elem: FloatArray, n_dof: int) -> FloatArray:
+    """Assemble element vectors (n_elem, 12) into a global vector (n_dof,)."""
+    out = np.zeros(n_dof)
+    np.add.at(out, _element_dofs(elem.shape[0]).ravel(), elem.ravel())
+    return out
+
+
+def to_banded(A: sp.spmatrix, lower: int, upper: int) -> FloatArray:
+    """LAPACK banded storage ``ab[upper + i − j, j] = A[i, j]`` (for solve_banded)."""
+    coo = A.tocoo()
+    n = A.shape[0]
+    ab = np.zeros((lower + upper + 1, n))
+    d = coo.row - coo.col
+    keep = (d <= lower) & (-d <= upper)
+    if not np.all(keep):
+        raise ValueError("matrix has entries outside the declared band")
+    np.add.at(ab, (upper + d, coo.col), coo.data)
+    return ab
+
+
+def buoyed_weight_per_length(model: BHAModel, mesh: Mesh) -> FloatArray:
+    """w_b = g A (ρ − ρ_f) per element, N/m (the same fluid inside and outside)."""
+    return GRAVITY * mesh.area * (mesh.density - model.fluid.density)
+
+
+def axial_force(model: BHAModel, mesh: Mesh) -> FloatArray:
+    """Static axial force at element midpoints, N (tension positive), shape (n_elem,)."""
+    w_axial = buoyed_weight_per_length(model, mesh) * math.cos(model.wellbore.inclination)
+    le = mesh.length
+    below = np.concatenate([[0.0], np.cumsum(w_axial * le)[:-1]])
+    return -model.operation.wob + below + w_axial * le / 2.0
+
+
+def constrained_dofs(model: BHAModel, mesh: Mesh, *, modal: bool = False) -> IntArray:
+    """Constrained global DOFs.
+
+    The top is on the hole axis (ux = uy = 0), axially fixed, and its rotation θz is
+    prescribed (the drive); ``clamped`` also fixes θx, θy. A ``pinned`` bit is held on the
+    axis (ux = uy = 0); ``bit_torsion = "fixed"`` also fixes its θz. The bit is axially free
+    (it carries the WOB).
+    """
+    top = mesh.n_node - 1
+    fixed = [(top, UX), (top, UY), (top, UZ), (top, TZ)]
+    if model.boundary.top == "clamped":
+        fixed += [(top, TX), (top, TY)]
+    if model.boundary.bit == "pinned":
+        fixed += [(0, UX), (0, UY)]
+    if model.boundary.bit_torsion == "fixed":
+        fixed += [(0, TZ)]
+    return np.array(sorted(DOF_PER_NODE * n + d for n, d in fixed), dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class ContactNodes:
+    """Per-node wall-contact data (SI).
+
+    clearance : radial clearance (D_hole − d_contact)/2 at each node, shape (n_node,), m
+    radius : contact radius d_contact/2, m
+    stiffness : contact stiffness Kc × tributary length, N/m
+    damping : contact damping × tributary length, N·s/m
+    active : nodes that may touch the wall (False where the node is held on the axis)
+    """
+
+    clearance: FloatArray
+    radius: FloatArray
+    stiffness: FloatArray
+    damping: FloatArray
+    active: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class System:
+    """Linear(ised) FE system of a model; matrices are sparse (n_dof, n_dof), SI.
+
+    ``K`` includes the geometric stiffness of the static axial force ``axial_force``;
+    ``K_elastic`` does not. ``G`` is per rad/s of spin about +z. ``f_static`` holds the buoyed
+    weight and the WOB. ``free`` lists the unconstrained DOFs.
+    """
+
+    model: BHAModel
+    mesh: Mesh
+    M: sp.csr_matrix
+    K: sp.csr_matrix
+    K_elastic: sp.csr_matrix
+    K_geometric: sp.csr_matrix
+    G: sp.csr_matrix
+    C: sp.csr_matrix
+    f_static: FloatArray
+    axial_force: FloatArray
+    fixed: IntArray
+    free: IntArray
+    contact: ContactNodes
+    wall: bool = True
+    lateral_mass_per_length: FloatArray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def n_dof(self) -> int:
+        return self.mesh.n_dof
+
+    @property
+    def spin(self) -> float:
+        """Spin about +z of the set rotary speed, rad/s (negative: clockwise from surface)."""
+        return -self.model.operation.rotary_speed
+
+    def reduce(self, A: sp.spmatrix) -> sp.csr_matrix:
+        """Restrict a global matrix to the free DOFs."""
+        return A.tocsr()[self.free][:, self.free]
+
+
+def build_system(model: BHAModel, *, wall: bool = True, mesh: Mesh | None = None) -> System:
+    """Assemble the FE system of ``model``.
+
+    Parameters
+    ----------
+    model : the validated model
+    wall : include wellbore contact (False: free-standing string)
+    mesh : a mesh to reuse; built from the model when None
+    """
+    mesh = build_mesh(model) if mesh is None else mesh
+    n_dof = mesh.n_dof
+    fluid = model.fluid
+    d_in = mesh.inner_diameter
+    a_outer = math.pi / 4 * mesh.outer_diameter**2
+    a_inner = math.pi / 4 * d_in**2
+    added = fluid.density * (fluid.added_mass_coefficient * a_outer + a_inner)
+    kappa = (
+        shear_coefficient(mesh.poisson_ratio, d_in / mesh.outer_diameter)
+        if model.numerics.timoshenko
+        else None
+    )
+    em = element_matrices(
+        mesh.length,
+        mesh.area,
+        mesh.second_moment,
+        mesh.density,
+        mesh.youngs_modulus,
+        mesh.shear_modulus,
+        shear_coefficients=kappa,
+        lateral_added_mass=added,
+    )
+    N = axial_force(model, mesh)
+    M = scatter(em.mass, n_dof)
+    K_el = scatter(em.stiffness, n_dof)
+    K_g = scatter(em.geometric * N[:, None, None], n_dof)
+    G = scatter(em.gyroscopic, n_dof)
+    K = (K_el + K_g).tocsr()
+    C = (model.damping.alpha * M + model.damping.beta * K_el).tocsr()
+
+    inc = model.wellbore.inclination
+    w = buoyed_weight_per_length(model, mesh)
+    zero = np.zeros(mesh.n_elem)
+    f = scatter_vector(
+        distributed_load_vectors(mesh.length, zero, -w * math.sin(inc), -w * math.cos(inc)), n_dof
+    )
+    f[UZ] += model.operation.wob  # the rock pushes the bit up the hole (+z)
+
+    fixed = constrained_dofs(model, mesh)
+    free = np.setdiff1d(np.arange(n_dof), fixed)
+
+    wb = model.wellbore
+    clearance = (wb.diameter - mesh.contact_diameter) / 2.0
+    active = np.ones(mesh.n_node, dtype=bool)
+    active[-1] = False  # the top is held on the axis
+    if model.boundary.bit == "pinned":
+        active[0] = False
+    if not wall:
+        active[:] = False
+    contact = ContactNodes(
+        clearance=clearance,
+        radius=mesh.contact_diameter / 2.0,
+        stiffness=wb.contact_stiffness * mesh.tributary_length,
+        damping=wb.contact_damping * mesh.tributary_length,
+        active=active,
+    )
+    return System(
+        model=model,
+        mesh=mesh,
+        M=M,
+        K=K,
+        K_elastic=K_el,
+        K_geometric=K_g,
+        G=G,
+        C=C,
+        f_static=f,
+        axial_force=N,
+        fixed=fixed,
+        free=free,
+        contact=contact,
+        wall=wall,
+        lateral_mass_per_length=mesh.mass_per_length + added,
+    )

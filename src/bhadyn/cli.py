@@ -1,0 +1,203 @@
+"""The ``bhadyn`` command line: parse, load, call public functions, write files, exit codes.
+
+No physics lives here. Every command takes an optional model file (default: the built-in
+laboratory rig of SPEC §2) and ``--set dotted.path=value`` overrides; bad input exits with
+code 2 and a message naming the field, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from .config import BHAModel, ModelError, dump_toml, load_model
+
+app = typer.Typer(
+    help="bhadyn — dynamics of a drill string's bottom hole assembly in horizontal wells.",
+    no_args_is_help=False,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+console = Console()
+err_console = Console(stderr=True)
+
+ModelArg = Annotated[
+    Path | None, typer.Argument(help="Model TOML file (default: the built-in laboratory rig).")
+]
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="Override a model value: dotted.path=value (repeatable)."),
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object to stdout.")]
+
+
+def _load(model: Path | None, sets: list[str] | None) -> BHAModel:
+    try:
+        return load_model(model, sets or [])
+    except ModelError as exc:
+        err_console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        raise typer.Exit(2) from None
+
+
+def _fail(message: str, code: int = 1) -> typer.Exit:
+    err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+    return typer.Exit(code)
+
+
+def _json(obj: Any) -> None:
+    sys.stdout.write(json.dumps(_clean(obj), indent=None, allow_nan=False) + "\n")
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return None if not math.isfinite(obj) else obj
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if hasattr(obj, "item") and callable(obj.item):
+        return _clean(obj.item())
+    return obj
+
+
+def _save(fig: Any, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+
+
+@app.command()
+def check(model: ModelArg = None, set_: SetOpt = None, as_json: JsonOpt = False) -> None:
+    """Validate a model and print it resolved in SI, with its derived numbers."""
+    m = _load(model, set_)
+    derived = m.derived()
+    if as_json:
+        _json({"model": m.model_dump(mode="json"), "derived": derived})
+        return
+    console.print(f"[bold]model {m.name}[/] — valid; resolved in SI:\n")
+    console.print(dump_toml(m), highlight=False)
+    table = Table(title="derived numbers (SI)")
+    for col in ("section", "kind", "length m", "mass kg", "EI N·m²", "clearance mm", "w_b N/m"):
+        table.add_column(col, justify="right")
+    for i, row in enumerate(derived["sections"]):
+        table.add_row(
+            str(i),
+            row["kind"],
+            f"{row['length_m']:.4g}",
+            f"{row['mass_kg']:.4g}",
+            f"{row['EI_Nm2']:.4g}",
+            f"{row['radial_clearance_m'] * 1e3:.4g}",
+            f"{row['buoyed_weight_N_m']:.4g}",
+        )
+    console.print(table)
+    console.print(
+        f"total length {derived['length_m']:.4g} m, mass {derived['mass_kg']:.4g} kg, "
+        f"buoyed weight {derived['buoyed_weight_N']:.4g} N "
+        f"(lateral {derived['lateral_weight_N']:.4g} N, axial {derived['axial_weight_N']:.4g} N)"
+    )
+
+
+@app.command()
+def static(
+    model: ModelArg = None,
+    set_: SetOpt = None,
+    as_json: JsonOpt = False,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
+) -> None:
+    """Static equilibrium against the wall: shape, contact intervals, side forces, reactions."""
+    from .statics import SolverError, solve_static
+
+    m = _load(model, set_)
+    try:
+        res = solve_static(m)
+    except SolverError as exc:
+        raise _fail(str(exc)) from None
+    if plot is not None:
+        from .plot import plot_static
+
+        _save(plot_static(res), plot)
+    if as_json:
+        _json(res.to_dict())
+        return
+    console.print(f"[bold]{m.name}[/]: static equilibrium in {res.iterations} Newton iterations")
+    if res.contact_intervals:
+        ivs = ", ".join(f"{a:.3f}–{b:.3f} m" for a, b in res.contact_intervals)
+        console.print(f"in contact with the wall: {ivs} (from the bit)")
+        console.print(
+            f"first contact {res.touchdown_from_bit:.3f} m from the bit, last "
+            f"{res.touchdown_from_top:.3f} m from the top"
+        )
+    else:
+        console.print("no wall contact")
+    console.print(f"max side force {res.side_force.max():.4g} N at a node, "
+                  f"{res.side_force_per_length.max():.4g} N/m")
+    table = Table(title="support reactions")
+    for col in ("support", "Fx N", "Fy N", "Fz N", "Mx N·m", "My N·m", "Mz N·m"):
+        table.add_column(col, justify="right")
+    for name, r in res.reactions.items():
+        table.add_row(name, *(f"{v:.4g}" for v in r["force_N"] + r["moment_Nm"]))
+    console.print(table)
+    if plot is not None:
+        console.print(f"figure written to {plot}")
+
+
+@app.command()
+def modes(
+    model: ModelArg = None,
+    set_: SetOpt = None,
+    no_wall: Annotated[bool, typer.Option("--no-wall", help="Free-standing string.")] = False,
+    rpm: Annotated[
+        list[float] | None, typer.Option("--rpm", help="Rotary speed(s), r/min (repeatable).")
+    ] = None,
+    count: Annotated[int, typer.Option("--count", min=1, help="Modes per speed.")] = 10,
+    as_json: JsonOpt = False,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
+) -> None:
+    """Natural frequencies, mode types, whirl directions and critical speeds."""
+    from .modal import solve_modes
+    from .statics import SolverError
+
+    m = _load(model, set_)
+    try:
+        res = solve_modes(m, wall=not no_wall, rpms=rpm, count=count)
+    except SolverError as exc:
+        raise _fail(str(exc)) from None
+    if plot is not None:
+        from .plot import plot_campbell, plot_modes
+
+        _save(plot_modes(res), plot)
+        if len(res.rpms) > 1:
+            _save(plot_campbell(res), plot.with_name(plot.stem + "_campbell" + plot.suffix))
+    if as_json:
+        _json(res.to_dict())
+        return
+    table = Table(title=f"{m.name}: modes ({'without' if no_wall else 'with'} the wall)")
+    for col in ("r/min", "#", "frequency Hz", "type", "whirl", "stable"):
+        table.add_column(col, justify="right")
+    for r in res.rpms:
+        for i, md in enumerate(res.at(r)):
+            table.add_row(
+                f"{r:g}",
+                str(i + 1),
+                f"{md.frequency_hz:.5g}",
+                md.type,
+                md.whirl or "—",
+                "yes" if md.stable else "[red]NO[/]",
+            )
+    console.print(table)
+    crit = ", ".join(f"{c:.4g}" for c in res.critical_speeds_rpm[:12]) or "none in range"
+    console.print(f"critical speeds (1× rotation), r/min: {crit}")
+
+
+def main() -> None:  # pragma: no cover
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

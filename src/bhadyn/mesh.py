@@ -1,0 +1,178 @@
+"""Mesh of the string along the hole axis; DOF numbering.
+
+Axes (SPEC §3): ``z`` along the hole axis, pointing from the bit toward the top (so the
+node coordinate ``s`` is the distance from the bit); ``x`` to the right and ``y`` up (the high
+side) as seen from the surface looking downhole. (x, y, z) is right-handed, so the clockwise
+rotation of the string seen from the surface is a *negative* rotation about ``z``.
+
+DOF order per node (stated once, here)::
+
+    0 ux   1 uy   2 uz   3 θx   4 θy   5 θz
+
+and node ``i`` owns global DOFs ``6 i … 6 i + 5``; element ``e`` joins nodes ``e`` and ``e + 1``.
+All values SI (m).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .config import BHAModel
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+__all__ = ["DOF_PER_NODE", "UX", "UY", "UZ", "TX", "TY", "TZ", "Mesh", "build_mesh"]
+
+DOF_PER_NODE = 6
+UX, UY, UZ, TX, TY, TZ = range(6)
+
+#: Nodes closer than this fraction of the element length are merged (a measuring position
+#: this close to a node uses the node).
+MERGE_FRACTION = 0.05
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Nodes and per-element properties (SI).
+
+    Attributes
+    ----------
+    s : node positions from the bit, shape (n_node,), m
+    section : section index of each element, shape (n_elem,)
+    outer_diameter, inner_diameter : element diameters, shape (n_elem,), m
+    density, youngs_modulus, shear_modulus, poisson_ratio : element material, SI
+    contact_diameter : diameter meeting the wall at each node, shape (n_node,), m
+    tributary_length : length of string each node stands for, shape (n_node,), m
+    measuring_nodes : node index of each measuring position, shape (n_meas,)
+    """
+
+    s: FloatArray
+    section: IntArray
+    outer_diameter: FloatArray
+    inner_diameter: FloatArray
+    density: FloatArray
+    youngs_modulus: FloatArray
+    shear_modulus: FloatArray
+    poisson_ratio: FloatArray
+    contact_diameter: FloatArray
+    tributary_length: FloatArray
+    measuring_positions: FloatArray
+    measuring_nodes: IntArray
+
+    @property
+    def n_node(self) -> int:
+        return int(self.s.size)
+
+    @property
+    def n_elem(self) -> int:
+        return int(self.s.size - 1)
+
+    @property
+    def n_dof(self) -> int:
+        return DOF_PER_NODE * self.n_node
+
+    @property
+    def length(self) -> FloatArray:
+        """Element lengths, shape (n_elem,), m."""
+        return np.diff(self.s)
+
+    @property
+    def area(self) -> FloatArray:
+        """Element cross-section areas, shape (n_elem,), m²."""
+        return math.pi / 4.0 * (self.outer_diameter**2 - self.inner_diameter**2)
+
+    @property
+    def second_moment(self) -> FloatArray:
+        """Element second moments of area, shape (n_elem,), m⁴."""
+        return math.pi / 64.0 * (self.outer_diameter**4 - self.inner_diameter**4)
+
+    @property
+    def polar_moment(self) -> FloatArray:
+        """Element polar moments of area (= torsion constant of a tube), m⁴."""
+        return 2.0 * self.second_moment
+
+    @property
+    def mass_per_length(self) -> FloatArray:
+        """ρA per element, kg/m."""
+        return self.density * self.area
+
+    def dof(self, node: int | IntArray, local: int) -> int | IntArray:
+        """Global DOF index of a local DOF at a node."""
+        return DOF_PER_NODE * np.asarray(node) + local
+
+
+def build_mesh(model: BHAModel) -> Mesh:
+    """Mesh the string: section ends and measuring positions become nodes.
+
+    The element count requested by ``numerics`` sets a target length ``h = L / n``; every
+    section is cut into ``ceil(length / h)`` equal elements (a bit into one); then each measuring position that
+    does not fall on a node splits the element that holds it.
+    """
+    total = model.length
+    h = total / model.n_elements
+    edges = [0.0]
+    sec_of: list[int] = []
+    for i, sec in enumerate(model.bha.sections):
+        # A bit is one element: a short, stiff body whose face node carries the bit's gauge.
+        # (Interior bit nodes at zero clearance would act as extra supports, i.e. a clamp.)
+        n = 1 if sec.kind == "bit" else max(1, math.ceil(sec.length / h - 1e-9))
+        start = edges[-1]
+        for k in range(1, n + 1):
+            edges.append(start + sec.length * k / n)
+            sec_of.append(i)
+    s = np.asarray(edges, dtype=float)
+    sec_idx = np.asarray(sec_of, dtype=np.int64)
+    fixed = {0.0, total, *np.cumsum([sec.length for sec in model.bha.sections]).tolist()}
+    for pos in model.numerics.measuring_positions:
+        j = int(np.argmin(np.abs(s - pos)))
+        local = np.diff(s)[min(j, s.size - 2)]
+        if abs(s[j] - pos) <= MERGE_FRACTION * local:
+            # Close to a node: move that node onto the position (section ends stay put).
+            if not any(abs(s[j] - f) < 1e-12 for f in fixed):
+                s[j] = pos
+            continue
+        e = int(np.searchsorted(s, pos) - 1)
+        s = np.insert(s, e + 1, pos)
+        sec_idx = np.insert(sec_idx, e, sec_idx[e])
+    meas = np.asarray(model.numerics.measuring_positions, dtype=float)
+    meas_nodes = np.asarray([int(np.argmin(np.abs(s - p))) for p in meas], dtype=np.int64)
+
+    sections = model.bha.sections
+    od = np.array([sections[k].outer_diameter for k in sec_idx])
+    idd = np.array([sections[k].inner_diameter for k in sec_idx])
+    mats = [model.material(sections[k]) for k in sec_idx]
+    rho = np.array([m.density for m in mats])
+    E = np.array([m.youngs_modulus for m in mats])
+    G = np.array([m.shear_modulus for m in mats])
+    nu = np.array([m.poisson_ratio for m in mats])
+    dc_elem = np.array([sections[k].wall_contact_diameter for k in sec_idx])
+    # A node meets the wall with the contact diameter of the element above it: a section's
+    # contact diameter covers its lower end and its interior nodes. (Taking the wider of the
+    # two neighbours instead would turn a full-gauge bit of one element into two supports a
+    # bit-length apart, i.e. an artificial clamp.) The top node takes the last element's.
+    dc_node = np.empty(s.size)
+    dc_node[:-1] = dc_elem
+    dc_node[-1] = dc_elem[-1]
+    le = np.diff(s)
+    trib = np.zeros(s.size)
+    trib[:-1] += le / 2
+    trib[1:] += le / 2
+    return Mesh(
+        s=s,
+        section=sec_idx,
+        outer_diameter=od,
+        inner_diameter=idd,
+        density=rho,
+        youngs_modulus=E,
+        shear_modulus=G,
+        poisson_ratio=nu,
+        contact_diameter=dc_node,
+        tributary_length=trib,
+        measuring_positions=meas,
+        measuring_nodes=meas_nodes,
+    )

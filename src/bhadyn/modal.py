@@ -1,0 +1,252 @@
+r"""Natural frequencies, mode shapes, whirl and critical speeds.
+
+Non-rotating modes solve :math:`(K - \omega^2 M)\phi = 0` on the free DOFs, with ``K`` the
+elastic plus geometric stiffness and, when the wall is included, the contact stiffness
+linearised about the static contact state (normal stiffness :math:`k\,n n^T` and the
+tangential "pendulum" stiffness :math:`F_n/r` of a section resting on the curved wall). A
+negative eigenvalue :math:`\omega^2 < 0` (buckled by axial compression) is kept and reported
+with a negative frequency :math:`-\sqrt{|\omega^2|}/2\pi` and ``stable = False``.
+
+With spin :math:`\Omega_z` (about +z, negative for the clockwise rotation of SPEC §3) the
+gyroscopic problem :math:`(\lambda^2 M + \lambda\Omega_z G + K)\phi = 0` is solved in the
+basis of the lowest non-rotating modes (pseudo-modal reduction; the basis is several times
+larger than the number of modes asked for) as a first-order eigenproblem. Each lateral mode is
+labelled ``forward`` when its orbit turns with the string, ``backward`` otherwise. A mode's
+type (lateral, axial, torsional) is the DOF group holding most of its kinetic energy.
+
+Critical speeds are the rotary speeds where a whirl frequency equals ``k`` times the rotation
+frequency (``k`` in ``harmonics``), found by linear interpolation along the Campbell curves;
+with a single speed the frequencies are taken as speed-independent. All values SI except the
+``rpm`` fields (r/min) and frequencies in Hz.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from .assembly import System, build_system
+from .config import BHAModel
+from .mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ
+from .statics import StaticResult, _contact_terms, solve_static
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["Mode", "ModalResult", "solve_modes"]
+
+#: Largest free-DOF count solved with a dense symmetric eigen-solver; above it, ARPACK.
+DENSE_LIMIT = 2500
+#: |Re λ| / |λ| above which a gyroscopic mode counts as unstable.
+UNSTABLE_TOL = 1e-7
+
+ModeType = Literal["lateral", "axial", "torsional"]
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One mode: ``frequency_hz`` < 0 flags an unstable (divergent) mode."""
+
+    rpm: float
+    frequency_hz: float
+    type: ModeType
+    whirl: Literal["forward", "backward"] | None
+    stable: bool
+    shape: NDArray[np.complex128] = field(repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "rpm": self.rpm,
+            "frequency_hz": self.frequency_hz,
+            "type": self.type,
+            "whirl": self.whirl,
+            "stable": self.stable,
+        }
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Modes for each speed (Campbell data) and critical speeds (r/min)."""
+
+    system: System
+    modes: list[Mode]
+    rpms: list[float]
+    critical_speeds_rpm: list[float]
+    static: StaticResult | None
+    wall: bool
+
+    def at(self, rpm: float) -> list[Mode]:
+        return [m for m in self.modes if m.rpm == rpm]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "wall": self.wall,
+            "rpms": self.rpms,
+            "modes": [m.to_dict() for m in self.modes],
+            "critical_speeds_rpm": self.critical_speeds_rpm,
+        }
+
+
+def _groups(system: System) -> dict[str, NDArray[np.bool_]]:
+    local = system.free % DOF_PER_NODE
+    return {
+        "lateral": np.isin(local, [UX, UY, TX, TY]),
+        "axial": local == UZ,
+        "torsional": local == TZ,
+    }
+
+
+def _classify(
+    system: System, Mf: Any, phi: NDArray[Any], spin: float
+) -> tuple[ModeType, Literal["forward", "backward"] | None]:
+    Mphi = Mf @ phi
+    energy = {k: float(np.real(np.vdot(phi[g], Mphi[g]))) for k, g in _groups(system).items()}
+    kind: ModeType = max(energy, key=lambda k: energy[k])  # type: ignore[assignment]
+    if kind != "lateral" or spin == 0.0:
+        return kind, None
+    local = system.free % DOF_PER_NODE
+    node = system.free // DOF_PER_NODE
+    full_x = np.zeros(system.mesh.n_node, dtype=complex)
+    full_y = np.zeros(system.mesh.n_node, dtype=complex)
+    full_x[node[local == UX]] = phi[local == UX]
+    full_y[node[local == UY]] = phi[local == UY]
+    # x = Re(a e^{iωt}), y = Re(b e^{iωt}): the time average of x ẏ − y ẋ is ω Im(a conj(b))/2;
+    # positive is counter-clockwise (e.g. a = 1, b = −i gives x = cos ωt, y = sin ωt).
+    orbit = float(np.sum(np.imag(full_x * np.conj(full_y))))
+    if abs(orbit) < 1e-12 * float(np.sum(np.abs(full_x) ** 2 + np.abs(full_y) ** 2)):
+        return kind, None
+    return kind, ("forward" if np.sign(orbit) == np.sign(spin) else "backward")
+
+
+def _basis(Kf: Any, Mf: Any, n: int) -> tuple[FloatArray, FloatArray]:
+    """Lowest ``n`` eigenpairs of (Kf, Mf), mass-normalised."""
+    size = Kf.shape[0]
+    n = min(n, size)
+    if size <= DENSE_LIMIT:
+        w, v = sla.eigh(Kf.toarray(), Mf.toarray(), subset_by_index=[0, n - 1])
+        return w, v
+    scale = float(abs(Kf.diagonal()).max() / Mf.diagonal().max())
+    w, v = spla.eigsh(Kf.tocsc(), k=n, M=Mf.tocsc(), sigma=-1e-6 * scale, which="LM")
+    order = np.argsort(w)
+    return w[order], v[:, order]
+
+
+def solve_modes(
+    model: BHAModel | System,
+    *,
+    wall: bool = True,
+    rpms: list[float] | None = None,
+    count: int = 10,
+    harmonics: tuple[int, ...] = (1,),
+) -> ModalResult:
+    """Modes of the string, free-standing or linearised about its static contact state.
+
+    Parameters
+    ----------
+    model : a model or an assembled system
+    wall : linearise about the static contact with the wall (False: free-standing)
+    rpms : rotary speeds, r/min (default: the model's ``operation.rpm``)
+    count : modes per speed
+    harmonics : multiples of the rotation frequency for critical speeds
+
+    Examples
+    --------
+    >>> from bhadyn import load_model
+    >>> res = solve_modes(load_model(None, ["boundary.top=pinned"]), wall=False, rpms=[0])
+    >>> round(res.modes[0].frequency_hz, 3)
+    0.776
+    """
+    system = model if isinstance(model, System) else build_system(model, wall=wall)
+    mdl = system.model
+    rpms = [mdl.operation.rpm] if rpms is None else [float(r) for r in rpms]
+    Kf = system.reduce(system.K)
+    Mf = system.reduce(system.M)
+    static = None
+    if system.wall and np.any(system.contact.active):
+        static = solve_static(system)
+        _, Kc, _, _ = _contact_terms(system, static.q, tangent=True)
+        Kf = (Kf + system.reduce(Kc)).tocsr()
+    n_basis = min(Kf.shape[0], max(4 * count, count + 30))
+    w2, Phi = _basis(Kf, Mf, n_basis)
+    Gf = system.reduce(system.G)
+    Gr = Phi.T @ (Gf @ Phi)
+
+    modes: list[Mode] = []
+    for rpm in rpms:
+        spin = -rpm * 2 * np.pi / 60.0
+        if spin == 0.0:
+            for j in range(min(count, w2.size)):
+                freq = np.sign(w2[j]) * np.sqrt(abs(w2[j])) / (2 * np.pi)
+                shape = Phi[:, j].astype(complex)
+                kind, _ = _classify(system, Mf, shape, 0.0)
+                modes.append(Mode(rpm, float(freq), kind, None, bool(w2[j] >= 0), shape))
+            continue
+        m = w2.size
+        A = np.zeros((2 * m, 2 * m))
+        A[:m, m:] = np.eye(m)
+        A[m:, :m] = -np.diag(w2)
+        A[m:, m:] = -spin * Gr
+        lam, Z = sla.eig(A)
+        # Undamped gyroscopic eigenvalues come as ±λ, ±λ̄: keep one of each set — iω with
+        # ω > 0 for a stable mode, the growing root (Re λ > 0, Im λ ≥ 0) for an unstable one.
+        growing = lam.real > UNSTABLE_TOL * np.abs(lam)
+        neutral = np.abs(lam.real) <= UNSTABLE_TOL * np.abs(lam)
+        keep = (neutral & (lam.imag > 0)) | (growing & (lam.imag >= 0))
+        lam, Z = lam[keep], Z[:, keep]
+        order = np.argsort(np.abs(lam))
+        for j in order[:count]:
+            unstable = bool(growing[keep][j])
+            # An unstable mode reports −|λ|/2π, as −√|ω²|/2π without spin.
+            freq = -abs(lam[j]) / (2 * np.pi) if unstable else lam[j].imag / (2 * np.pi)
+            shape = Phi @ Z[:m, j]
+            kind, whirl = _classify(system, Mf, shape, spin)
+            modes.append(Mode(rpm, float(freq), kind, whirl, not unstable, shape))
+    return ModalResult(
+        system=system,
+        modes=modes,
+        rpms=rpms,
+        critical_speeds_rpm=_critical_speeds(modes, rpms, harmonics),
+        static=static,
+        wall=system.wall,
+    )
+
+
+def _critical_speeds(modes: list[Mode], rpms: list[float], harmonics: tuple[int, ...]) -> list[float]:
+    """Speeds (r/min) where a lateral whirl frequency crosses k × the rotation frequency."""
+    out: list[float] = []
+    lateral = [m for m in modes if m.type == "lateral" and m.stable]
+    if len(rpms) < 2:
+        freqs = sorted({round(m.frequency_hz, 9) for m in lateral})
+        for k in harmonics:
+            out += [60.0 * f / k for f in freqs if f > 0]
+        return sorted(_unique(out))
+    ordered = sorted(rpms)
+    for whirl in ("forward", "backward", None):
+        per_speed = [
+            sorted(m.frequency_hz for m in lateral if m.rpm == r and m.whirl == whirl)
+            for r in ordered
+        ]
+        n = min(len(p) for p in per_speed)
+        for i in range(n):
+            f = np.array([p[i] for p in per_speed])
+            r = np.array(ordered)
+            for k in harmonics:
+                g = f - k * r / 60.0
+                for a in range(len(r) - 1):
+                    if g[a] == 0:
+                        out.append(float(r[a]))
+                    elif g[a] * g[a + 1] < 0:
+                        out.append(float(r[a] - g[a] * (r[a + 1] - r[a]) / (g[a + 1] - g[a])))
+    return sorted(_unique(out))
+
+
+def _unique(values: list[float], rel: float = 1e-3) -> list[float]:
+    out: list[float] = []
+    for v in sorted(values):
+        if not out or abs(v - out[-1]) > rel * max(abs(v), 1.0):
+            out.append(v)
+    return out

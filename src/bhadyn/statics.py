@@ -1,0 +1,287 @@
+r"""Static equilibrium of the string under gravity, buoyancy and WOB, against the wall.
+
+Solves :math:`K q + f_c(q) = f` for the free DOFs, with ``K`` the elastic plus geometric
+stiffness, ``f`` the buoyed weight and WOB and :math:`f_c` the one-sided penalty contact of
+:mod:`bhadyn.contact` (no friction: nothing slides in a static state). The equilibrium is the
+minimum of the convex potential
+
+.. math::
+
+    \Pi(q) = \tfrac12 q^T K q - f^T q + \sum_i \tfrac12 k_i \langle r_i - c_i\rangle_+^2,
+
+so Newton's method with a backtracking (Armijo) line search on Π converges from the straight
+initial guess, however far the free sag would reach through the wall. A string whose ``K`` is
+not positive definite (buckled by WOB, or a mechanism) is reported, not hidden.
+
+All values SI; lateral displacements in the SPEC §3 view (x right, y up).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from .assembly import System, build_system
+from .config import BHAModel
+from .contact import wall_contact
+from .mesh import DOF_PER_NODE, UX, UY
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["SolverError", "StaticResult", "solve_static", "contact_intervals"]
+
+#: Armijo sufficient-decrease constant and the smallest line-search step.
+ARMIJO_C = 1e-4
+MIN_STEP = 1e-10
+
+
+class SolverError(RuntimeError):
+    """A solver could not produce a result; the message says what failed and where."""
+
+
+@dataclass(frozen=True)
+class StaticResult:
+    """Static equilibrium (SI).
+
+    q : all DOFs, shape (n_dof,), m and rad
+    s : node positions from the bit, m
+    x, y : lateral displacement per node (SPEC §3 view), m
+    side_force : wall normal force per node, N
+    side_force_per_length : the same per unit length, N/m
+    in_contact : nodes pressed on the wall
+    contact_intervals : [from, to] along s of each run of contact nodes, m
+    touchdown_from_bit, touchdown_from_top : first and last point in contact, m (None: none)
+    reactions : force (N) and moment (N·m) of each support, in x, y, z
+    iterations : Newton iterations
+    """
+
+    system: System
+    q: FloatArray
+    s: FloatArray
+    x: FloatArray
+    y: FloatArray
+    side_force: FloatArray
+    side_force_per_length: FloatArray
+    in_contact: NDArray[np.bool_]
+    contact_intervals: list[tuple[float, float]]
+    touchdown_from_bit: float | None
+    touchdown_from_top: float | None
+    reactions: dict[str, dict[str, list[float]]]
+    iterations: int
+
+    @property
+    def clearance(self) -> FloatArray:
+        return self.system.contact.clearance
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict with the keys of ``bhadyn static --json``."""
+        return {
+            "s_m": self.s.tolist(),
+            "x_m": self.x.tolist(),
+            "y_m": self.y.tolist(),
+            "contact_intervals_m": [list(iv) for iv in self.contact_intervals],
+            "touchdown_from_bit_m": self.touchdown_from_bit,
+            "touchdown_from_top_m": self.touchdown_from_top,
+            "side_force_N": self.side_force.tolist(),
+            "side_force_per_length_N_m": self.side_force_per_length.tolist(),
+            "reactions": self.reactions,
+            "iterations": self.iterations,
+        }
+
+
+def contact_intervals(s: FloatArray, mask: NDArray[np.bool_]) -> list[tuple[float, float]]:
+    """Runs of consecutive True nodes as (s_first, s_last), m."""
+    out = []
+    i = 0
+    n = mask.size
+    while i < n:
+        if mask[i]:
+            j = i
+            while j + 1 < n and mask[j + 1]:
+                j += 1
+            out.append((float(s[i]), float(s[j])))
+            i = j + 1
+        else:
+            i += 1
+    return out
+
+
+def _contact_terms(
+    system: System, q: FloatArray, tangent: bool
+) -> tuple[FloatArray, sp.csr_matrix | None, float, Any]:
+    """Global contact force, its stiffness (−∂f_c/∂q) and penalty energy at ``q``."""
+    c = system.contact
+    nodes = np.flatnonzero(c.active)
+    n_dof = system.n_dof
+    f = np.zeros(n_dof)
+    if nodes.size == 0:
+        return f, (sp.csr_matrix((n_dof, n_dof)) if tangent else None), 0.0, None
+    ux = q[DOF_PER_NODE * nodes + UX]
+    uy = q[DOF_PER_NODE * nodes + UY]
+    zero = np.zeros(nodes.size)
+    res = wall_contact(
+        ux,
+        uy,
+        zero,
+        zero,
+        zero,
+        zero,
+        clearance=c.clearance[nodes],
+        radius=c.radius[nodes],
+        stiffness=c.stiffness[nodes],
+        damping=zero,
+        friction=0.0,
+        v_reg=1.0,
+        tangent=tangent,
+    )
+    f[DOF_PER_NODE * nodes + UX] = res.force[:, 0]
+    f[DOF_PER_NODE * nodes + UY] = res.force[:, 1]
+    energy = 0.5 * float(np.sum(c.stiffness[nodes] * np.maximum(res.gap, 0.0) ** 2))
+    Kc = None
+    if tangent:
+        assert res.d_dq is not None
+        rows = DOF_PER_NODE * nodes[:, None, None] + np.array([UX, UY])[None, :, None]
+        cols = DOF_PER_NODE * nodes[:, None, None] + np.array([UX, UY])[None, None, :]
+        rows = np.broadcast_to(rows, (nodes.size, 2, 2))
+        cols = np.broadcast_to(cols, (nodes.size, 2, 2))
+        Kc = sp.coo_matrix(
+            (-res.d_dq[:, 0:2, 0:2].ravel(), (rows.ravel(), cols.ravel())), shape=(n_dof, n_dof)
+        ).tocsr()
+    return f, Kc, energy, res
+
+
+def solve_static(
+    model: BHAModel | System,
+    *,
+    wall: bool = True,
+    q0: FloatArray | None = None,
+) -> StaticResult:
+    """Static equilibrium of a model against the wellbore wall.
+
+    Parameters
+    ----------
+    model : a model, or an assembled :class:`~bhadyn.assembly.System`
+    wall : include wall contact
+    q0 : initial guess, shape (n_dof,); the straight string when None
+
+    Raises
+    ------
+    SolverError
+        When the stiffness is singular (a mechanism) or Newton does not converge.
+
+    Examples
+    --------
+    >>> from bhadyn import default_model
+    >>> res = solve_static(default_model())
+    >>> 0.2 < res.touchdown_from_bit < 0.5
+    True
+    """
+    system = model if isinstance(model, System) else build_system(model, wall=wall)
+    mdl = system.model
+    free = system.free
+    Kf = system.reduce(system.K)
+    f_full = system.f_static
+    ff = f_full[free]
+    q = np.zeros(system.n_dof) if q0 is None else np.array(q0, dtype=float)
+    tol = mdl.numerics.static_tolerance
+    f_scale = max(float(np.linalg.norm(ff)), 1e-30)
+    length_scale = max(float(np.max(system.contact.clearance)), 1e-6 * mdl.length)
+
+    def potential(qq: FloatArray) -> float:
+        qf = qq[free]
+        _, _, e_c, _ = _contact_terms(system, qq, tangent=False)
+        return float(0.5 * qf @ (Kf @ qf) - ff @ qf + e_c)
+
+    iterations = 0
+    converged = False
+    for iterations in range(1, mdl.numerics.static_max_iterations + 1):  # noqa: B007
+        fc, Kc, _, _ = _contact_terms(system, q, tangent=True)
+        qf = q[free]
+        g = Kf @ qf - ff - fc[free]
+        assert Kc is not None
+        H = (Kf + system.reduce(Kc)).tocsc()
+        try:
+            lu = spla.splu(H)
+        except RuntimeError as exc:
+            raise SolverError(
+                f"static solve: the stiffness matrix is singular ({exc}); the supports "
+                f"(boundary.top = {mdl.boundary.top!r}, boundary.bit = {mdl.boundary.bit!r}) "
+                "leave the string free to move as a rigid body"
+            ) from None
+        dq = -lu.solve(g)
+        if not np.all(np.isfinite(dq)):
+            raise SolverError("static solve: Newton step is not finite (singular stiffness)")
+        slope = float(g @ dq)
+        if slope >= 0:
+            raise SolverError(
+                "static solve: the stiffness is not positive definite — the axial load "
+                f"(WOB {mdl.operation.wob} N) exceeds the buckling load of this string"
+            )
+        pi0 = potential(q)
+        alpha = 1.0
+        while True:
+            trial = q.copy()
+            trial[free] += alpha * dq
+            if potential(trial) <= pi0 + ARMIJO_C * alpha * slope or alpha < MIN_STEP:
+                break
+            alpha *= 0.5
+        q = trial
+        step = alpha * float(np.max(np.abs(dq)))
+        fc_new, _, _, _ = _contact_terms(system, q, tangent=False)
+        resid = float(np.linalg.norm(Kf @ q[free] - ff - fc_new[free]))
+        if step < tol * length_scale and resid < max(tol, 1e-8) * f_scale * 1e3:
+            converged = True
+            break
+        if resid < 1e-13 * f_scale and alpha == 1.0:
+            converged = True
+            break
+    if not converged:
+        raise SolverError(
+            f"static solve did not converge in {iterations} Newton iterations "
+            f"(last step {step:.3e} m, residual {resid:.3e} N); raise "
+            "numerics.static_max_iterations or check the model"
+        )
+    return _static_result(system, q, iterations)
+
+
+def _static_result(system: System, q: FloatArray, iterations: int) -> StaticResult:
+    mesh = system.mesh
+    fc, _, _, res = _contact_terms(system, q, tangent=False)
+    side = np.zeros(mesh.n_node)
+    in_contact = np.zeros(mesh.n_node, dtype=bool)
+    nodes = np.flatnonzero(system.contact.active)
+    if res is not None:
+        side[nodes] = res.normal
+        in_contact[nodes] = res.in_contact
+    per_length = side / mesh.tributary_length
+    intervals = contact_intervals(mesh.s, in_contact)
+    s_c = mesh.s[in_contact]
+    total = float(mesh.s[-1])
+    # Reactions: what the supports must supply, R = K q − f − f_c at the constrained DOFs.
+    r_full = system.K @ q - system.f_static - fc
+    reactions: dict[str, dict[str, list[float]]] = {}
+    for name, node in (("bit", 0), ("top", mesh.n_node - 1)):
+        block = r_full[DOF_PER_NODE * node : DOF_PER_NODE * node + 6]
+        mask = np.isin(np.arange(DOF_PER_NODE * node, DOF_PER_NODE * node + 6), system.fixed)
+        vals = np.where(mask, block, 0.0)
+        reactions[name] = {"force_N": vals[:3].tolist(), "moment_Nm": vals[3:].tolist()}
+    return StaticResult(
+        system=system,
+        q=q,
+        s=mesh.s.copy(),
+        x=q[DOF_PER_NODE * np.arange(mesh.n_node) + UX].copy(),
+        y=q[DOF_PER_NODE * np.arange(mesh.n_node) + UY].copy(),
+        side_force=side,
+        side_force_per_length=per_length,
+        in_contact=in_contact,
+        contact_intervals=intervals,
+        touchdown_from_bit=float(s_c.min()) if s_c.size else None,
+        touchdown_from_top=float(total - s_c.max()) if s_c.size else None,
+        reactions=reactions,
+        iterations=iterations,
+    )
