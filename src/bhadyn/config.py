@@ -201,7 +201,10 @@ class Eccentricity(_Frozen):
     ``shape = "uniform"`` gives e everywhere; ``"half_sine"`` gives e·sin(π s / L), a bow.
     """
 
-    magnitude: Length = Field(default=0.0, ge=0.0, description="m")
+    # Default calibrated on the laboratory rig: it reproduces the study's X range at 1.0 m
+    # from the bit (SPEC §7) — it stands for the rig rod's bow as much as for a true mass
+    # offset. See docs/calibration.md.
+    magnitude: Length = Field(default=0.02, ge=0.0, description="m")
     phase: Angle = Field(default=0.0, description="rad")
     twist: AnglePerLength = Field(default=0.0, description="rad/m")
     shape: Literal["uniform", "half_sine"] = "uniform"
