@@ -135,8 +135,10 @@ def static(
         )
     else:
         console.print("no wall contact")
-    console.print(f"max side force {res.side_force.max():.4g} N at a node, "
-                  f"{res.side_force_per_length.max():.4g} N/m")
+    console.print(
+        f"max side force {res.side_force.max():.4g} N at a node, "
+        f"{res.side_force_per_length.max():.4g} N/m"
+    )
     table = Table(title="support reactions")
     for col in ("support", "Fx N", "Fy N", "Fz N", "Mx N·m", "My N·m", "Mz N·m"):
         table.add_column(col, justify="right")
@@ -193,6 +195,210 @@ def modes(
     console.print(table)
     crit = ", ".join(f"{c:.4g}" for c in res.critical_speeds_rpm[:12]) or "none in range"
     console.print(f"critical speeds (1× rotation), r/min: {crit}")
+
+
+def _progress_bar(quiet: bool) -> Any:
+    from rich.progress import (
+        BarColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    return Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.fields[sim]}"),
+        TextColumn("wall"),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+        console=err_console,
+        disable=quiet,
+        transient=False,
+    )
+
+
+@app.command()
+def run(
+    model: ModelArg = None,
+    set_: SetOpt = None,
+    duration: Annotated[
+        float | None, typer.Option("--duration", help="Simulated time, s.", min=0.0)
+    ] = None,
+    revolutions: Annotated[
+        float | None, typer.Option("--revolutions", help="Revolutions after the ramp.", min=0.0)
+    ] = None,
+    out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("bhadyn-out"),
+    as_json: JsonOpt = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> None:
+    """Simulate the model in time (default: the laboratory rig's base case) and write
+    result.nc, summary.json, trajectories.png and timeseries.png into --out."""
+    from .job import run_job
+    from .simulate import duration_of
+
+    sets = list(set_ or [])
+    if revolutions is not None:
+        sets.append(f"solver.revolutions={revolutions}")
+    m = _load(model, sets)
+    t_end = duration if duration is not None else duration_of(m)
+    with _progress_bar(quiet or as_json) as bar:
+        task = bar.add_task("simulating", total=t_end, sim=f"0/{t_end:.3g} s")
+
+        def progress(t: float, total: float, steps: int) -> None:
+            bar.update(task, completed=t, sim=f"{t:.3g}/{total:.3g} s simulated")
+
+        summary = run_job(m, out, duration=t_end, callback=progress)
+    if as_json:
+        _json(summary)
+    else:
+        table = Table(
+            title=f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, "
+            f"μ {m.wellbore.friction:g}"
+        )
+        for col in ("s m", "X mm", "Y mm", "x̄ mm", "ȳ mm", "contact", "whirl", "state"):
+            table.add_column(col, justify="right")
+        for p in summary["positions"]:
+            if "x_range_mm" not in p:
+                table.add_row(f"{p['s_m']:g}", *["—"] * 7)
+                continue
+            w = p["whirl"]
+            whirl = (
+                f"{w['frequency_hz']:.3g} Hz {w['direction']}"
+                if w.get("frequency_hz") is not None
+                else "—"
+            )
+            table.add_row(
+                f"{p['s_m']:g}",
+                f"{p['x_range_mm']:.3f}",
+                f"{p['y_range_mm']:.3f}",
+                f"{p['x_mean_mm']:.3f}",
+                f"{p['y_mean_mm']:.3f}",
+                f"{p['contact_fraction']:.2f}",
+                whirl,
+                p.get("state", ""),
+            )
+        console.print(table)
+        console.print(
+            f"{summary['steps']} steps, {summary['newton_iterations']} Newton iterations, "
+            f"{summary['simulated_time_s']:.3g} s simulated in {summary['wall_time_s']:.3g} s; "
+            f"files in {out}/"
+        )
+    if summary["status"] != "SUCCESS":
+        err_console.print(f"[bold red]run failed:[/] {summary['message']}")
+        raise typer.Exit(1)
+
+
+@app.command("classify")
+def classify_cmd(
+    file: Annotated[Path, typer.Argument(help="result.nc of a run, or a CSV of t, x, y.")],
+    position: Annotated[
+        float | None, typer.Option("--position", help="Measuring position, m from the bit.")
+    ] = None,
+    clearance: Annotated[
+        float | None, typer.Option("--clearance", help="Clearance radius for a CSV, m.")
+    ] = None,
+    rpm: Annotated[float | None, typer.Option("--rpm", help="Rotary speed for a CSV.")] = None,
+    transient: Annotated[
+        float | None, typer.Option("--transient", help="Seconds to discard (CSV).")
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Motion state of a trajectory, with the measures behind the verdict."""
+    from .classify import classify
+    from .metrics import read_trajectory_csv, trajectory_metrics
+
+    if not file.exists():
+        raise _fail(f"{file}: file not found", 2)
+    verdicts = []
+    if file.suffix.lower() in (".csv", ".txt"):
+        if clearance is None or rpm is None:
+            raise _fail("a CSV needs --clearance (m) and --rpm (r/min)", 2)
+        try:
+            t, x, y = read_trajectory_csv(file)
+            met = trajectory_metrics(
+                t, x, y, clearance=clearance, rpm=rpm, transient=transient or 0.0
+            )
+        except ValueError as exc:
+            raise _fail(str(exc), 2) from None
+        verdicts.append((None, met, classify(met)))
+    else:
+        from .results import load_result
+        from .summary import transient_time
+
+        sol = load_result(file)
+        positions = (
+            [position] if position is not None else list(sol.model.numerics.measuring_positions)
+        )
+        for p in positions:
+            if not 0 <= p <= sol.s[-1]:
+                raise _fail(f"--position {p} m is outside the string (0 to {sol.s[-1]:g} m)", 2)
+            t, x, y = sol.trajectory(p)
+            node = int(abs(sol.s - p).argmin())
+            met = trajectory_metrics(
+                t,
+                x,
+                y,
+                clearance=float(sol.clearance[node]),
+                rpm=sol.model.operation.rpm,
+                transient=transient if transient is not None else transient_time(sol),
+                contact=sol.contact_force[:, node] > 0,
+            )
+            verdicts.append((p, met, classify(met)))
+    if as_json:
+        _json(
+            {
+                "results": [
+                    {
+                        "s_m": p,
+                        "state": str(c.state),
+                        "reasons": list(c.reasons),
+                        "measures": met.to_dict(),
+                    }
+                    for p, met, c in verdicts
+                ]
+            }
+        )
+        return
+    for p, met, c in verdicts:
+        where = f"{p:g} m from the bit" if p is not None else str(file)
+        console.print(f"[bold]{where}: {c.state}[/]")
+        for r in c.reasons:
+            console.print(f"  • {r}", highlight=False)
+        console.print(
+            f"  X {met.x_range_mm:.3f} mm, Y {met.y_range_mm:.3f} mm, contact "
+            f"{met.contact_fraction:.2f}, whirl {met.whirl_frequency_hz:.3g} Hz "
+            f"{met.whirl_direction}",
+            highlight=False,
+        )
+
+
+@app.command()
+def scale(
+    lab: Annotated[
+        Path | None, typer.Option("--lab", help="Laboratory model (default: rig).")
+    ] = None,
+    field: Annotated[
+        Path | None, typer.Option("--field", help="Field prototype model TOML.")
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Similarity between a laboratory model and a field prototype: ratios, the SPEC §7
+    table's field column, and the dimensionless groups kept or distorted."""
+    from .similarity import render_text, similarity_report
+
+    lab_model = _load(lab, [])
+    if field is None:
+        default = Path(__file__).parent / "data" / "field_prototype.toml"
+        field = default
+    field_model = _load(field, [])
+    report = similarity_report(lab_model, field_model)
+    if as_json:
+        _json(report.to_dict())
+    else:
+        console.print(render_text(report), highlight=False)
 
 
 def main() -> None:  # pragma: no cover

@@ -79,12 +79,19 @@ def plot_modes(res: ModalResult, count: int = 6) -> Figure:
             "torsional": np.abs(full[DOF_PER_NODE * np.arange(s.size) + TZ]),
         }[mode.type]
         # Use the real part with a consistent sign for lateral modes when available.
-        shape = np.real(full[DOF_PER_NODE * np.arange(s.size) + (UX if mode.type == "lateral" else UZ if mode.type == "axial" else TZ)])
+        shape = np.real(
+            full[
+                DOF_PER_NODE * np.arange(s.size)
+                + (UX if mode.type == "lateral" else UZ if mode.type == "axial" else TZ)
+            ]
+        )
         if np.max(np.abs(shape)) < 0.3 * np.max(comp):
             shape = comp
         shape = shape / (np.max(np.abs(shape)) or 1.0)
         whirl = f", {mode.whirl}" if mode.whirl else ""
-        ax.plot(s, shape + 2.2 * i, lw=1.5, label=f"{mode.frequency_hz:.3f} Hz ({mode.type}{whirl})")
+        ax.plot(
+            s, shape + 2.2 * i, lw=1.5, label=f"{mode.frequency_hz:.3f} Hz ({mode.type}{whirl})"
+        )
         ax.axhline(2.2 * i, color="0.85", lw=0.8)
     ax.set_xlabel("distance from the bit s [m]")
     ax.set_yticks([])
@@ -116,4 +123,80 @@ def plot_campbell(res: ModalResult, harmonics: tuple[int, ...] = (1,)) -> Figure
     ax.set_title("Campbell diagram")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    return fig
+
+
+def _clearance_circle(ax: Any, c_mm: float) -> None:
+    th = np.linspace(0, 2 * np.pi, 361)
+    ax.plot(c_mm * np.cos(th), c_mm * np.sin(th), "k-", lw=1)
+    ax.plot(0, 0, "k+", ms=6)
+    ax.set_aspect("equal")
+    lim = 1.1 * c_mm
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+
+
+def plot_trajectory_panel(
+    ax: Any, t: Any, x: Any, y: Any, c_mm: float, t0: float, title: str
+) -> None:
+    """One trajectory panel: the centre's path after ``t0`` inside the clearance circle."""
+    keep = t >= t0
+    _clearance_circle(ax, c_mm)
+    ax.plot(x[keep] * 1e3, y[keep] * 1e3, "C0-", lw=0.7)
+    if np.any(keep):
+        ax.plot(x[keep][-1] * 1e3, y[keep][-1] * 1e3, "C3o", ms=3)
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.grid(alpha=0.3)
+
+
+def plot_trajectories(sol: Any, summary: dict[str, Any] | None = None) -> Figure:
+    """One panel per measuring position: the centre's path inside the clearance circle, seen
+    from the surface looking downhole (SPEC §3), after the start-up transient."""
+    from .summary import transient_time
+
+    positions = list(sol.model.numerics.measuring_positions)
+    n = max(len(positions), 1)
+    cols = min(n, 4)
+    rows = int(np.ceil(n / cols))
+    fig = _figure(figsize=(3.3 * cols, 3.5 * rows + 0.4), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
+    t0 = transient_time(sol)
+    per = {p["s_m"]: p for p in (summary or {}).get("positions", [])}
+    for ax, s in zip(axes, positions, strict=False):
+        t, x, y = sol.trajectory(float(s))
+        node = int(np.argmin(np.abs(sol.s - s)))
+        info = per.get(float(s), {})
+        title = f"{s:g} m from the bit"
+        if "x_range_mm" in info:
+            title += f"\nX {info['x_range_mm']:.2f} mm, Y {info['y_range_mm']:.2f} mm"
+            title += f"\n{info.get('state', '')}"
+        plot_trajectory_panel(ax, t, x, y, float(sol.clearance[node]) * 1e3, t0, title)
+    for ax in axes[len(positions) :]:
+        ax.set_visible(False)
+    m = sol.model
+    fig.suptitle(
+        f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, "
+        f"μ {m.wellbore.friction:g} — seen from the surface, string turning clockwise",
+        fontsize=10,
+    )
+    return fig
+
+
+def plot_timeseries(sol: Any) -> Figure:
+    """x(t) and y(t) at each measuring position (mm)."""
+    positions = list(sol.model.numerics.measuring_positions)
+    fig = _figure(figsize=(10, 5.5), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for i, s in enumerate(positions):
+        t, x, y = sol.trajectory(float(s))
+        ax1.plot(t, x * 1e3, f"C{i}-", lw=0.8, label=f"{s:g} m")
+        ax2.plot(t, y * 1e3, f"C{i}-", lw=0.8)
+    ax1.set_ylabel("x (right) [mm]")
+    ax2.set_ylabel("y (high side) [mm]")
+    ax2.set_xlabel("time [s]")
+    ax1.legend(fontsize=8, ncol=4, title="distance from the bit")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
     return fig

@@ -27,7 +27,9 @@ DOF_NAMES = ["ux", "uy", "uz", "theta_x", "theta_y", "theta_z"]
 DOF_UNITS = ["m", "m", "m", "rad", "rad", "rad"]
 
 
-def interpolate_lateral(s_nodes: FloatArray, u: FloatArray, s: float) -> tuple[FloatArray, FloatArray]:
+def interpolate_lateral(
+    s_nodes: FloatArray, u: FloatArray, s: float
+) -> tuple[FloatArray, FloatArray]:
     """x(t), y(t) at ``s`` m from the bit from node DOFs u (n_t, n_node, 6), by the element's
     cubic Hermite shape functions (x from ux, θy; y from uy, −θx). Returns m."""
     n_elem = s_nodes.size - 1
@@ -37,12 +39,7 @@ def interpolate_lateral(s_nodes: FloatArray, u: FloatArray, s: float) -> tuple[F
     Nv, _, _, _ = plane_shape_functions(np.array([xi]), np.array([L]), np.array([0.0]))
     N = Nv[0, 0]
     x = N[0] * u[:, e, UX] + N[1] * u[:, e, TY] + N[2] * u[:, e + 1, UX] + N[3] * u[:, e + 1, TY]
-    y = (
-        N[0] * u[:, e, UY]
-        - N[1] * u[:, e, TX]
-        + N[2] * u[:, e + 1, UY]
-        - N[3] * u[:, e + 1, TX]
-    )
+    y = N[0] * u[:, e, UY] - N[1] * u[:, e, TX] + N[2] * u[:, e + 1, UY] - N[3] * u[:, e + 1, TX]
     return x, y
 
 
@@ -68,7 +65,11 @@ def to_dataset(sol: Any) -> Any:
     y_m = np.array(ys).T.reshape(shape)
     ds = xr.Dataset(
         {
-            "u": (("time", "node", "dof"), sol.u, {"long_name": "node displacements and rotations"}),
+            "u": (
+                ("time", "node", "dof"),
+                sol.u,
+                {"long_name": "node displacements and rotations"},
+            ),
             "v": (("time", "node", "dof"), sol.v, {"long_name": "node velocities"}),
             "contact_force": (("time", "node"), sol.contact_force, {"units": "N"}),
             "clearance": (("node",), sol.clearance, {"units": "m"}),
@@ -123,12 +124,12 @@ def save_result(sol: Any, path: str | Path) -> Path:
 
 def load_result(path: str | Path) -> Any:
     """Load a ``result.nc`` back into a :class:`~bhadyn.simulate.Solution`."""
+    import tomllib
+
     import xarray as xr
 
     from .config import load_model
     from .simulate import Solution, Status
-
-    import tomllib
 
     with xr.open_dataset(Path(path), engine="h5netcdf") as ds:
         ds.load()

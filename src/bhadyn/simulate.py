@@ -223,9 +223,7 @@ class _Dynamics:
         m_node[:-1] += m_elem / 2
         m_node[1:] += m_elem / 2
         shape = (
-            np.ones(mesh.n_node)
-            if ecc.shape == "uniform"
-            else np.sin(np.pi * mesh.s / mesh.s[-1])
+            np.ones(mesh.n_node) if ecc.shape == "uniform" else np.sin(np.pi * mesh.s / mesh.s[-1])
         )
         self.me = m_node * ecc.magnitude * shape
         self.psi0 = ecc.phase + ecc.twist * mesh.s
@@ -469,9 +467,12 @@ def simulate(
             an = (qn - q - h * v) / (be * h * h) - (0.5 - be) / be * a
             vn = v + h * ((1 - ga) * a + ga * an)
             f1, dq, dv, res = dyn.forces(qn, vn, t1, drive, tangent=True)
-            r = (1 - am) * (dyn.M @ an) + am * (dyn.M @ a) + (1 - af) * (
-                dyn.K @ qn + Ct1 @ vn - f1
-            ) + af * g_n
+            r = (
+                (1 - am) * (dyn.M @ an)
+                + am * (dyn.M @ a)
+                + (1 - af) * (dyn.K @ qn + Ct1 @ vn - f1)
+                + af * g_n
+            )
             assert dq is not None and dv is not None
             ab = ab0.copy()
             dyn.add_blocks(ab, -(1 - af) * (dq + (ga / (be * h)) * dv))
@@ -493,7 +494,10 @@ def simulate(
             converged = False
         if converged and res is not None and prev_contact is not None:
             changed = int(np.count_nonzero(res.in_contact != prev_contact))
-            if changed > max(2, steps.max_contact_change * dyn.active.size) and h > 4 * steps.dt_min:
+            if (
+                changed > max(2, steps.max_contact_change * dyn.active.size)
+                and h > 4 * steps.dt_min
+            ):
                 converged = False
         if not converged:
             n_rejected += 1

@@ -1,0 +1,70 @@
+"""The main job: simulate a model and write its result files into a folder.
+
+``run_job`` is what ``bhadyn run`` and each case of a study do: ``result.nc``,
+``summary.json``, ``trajectories.png`` and ``timeseries.png`` in ``out_dir``, plus
+``model.toml`` (the resolved model) so that a folder is self-describing.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from .config import BHAModel, dump_toml
+
+__all__ = ["run_job", "SUMMARY", "RESULT"]
+
+SUMMARY = "summary.json"
+RESULT = "result.nc"
+
+
+def _json_safe(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    if hasattr(obj, "item") and callable(obj.item):
+        return _json_safe(obj.item())
+    return obj
+
+
+def run_job(
+    model: BHAModel,
+    out_dir: str | Path,
+    *,
+    duration: float | None = None,
+    callback: Callable[[float, float, int], bool | None] | None = None,
+    figures: bool = True,
+) -> dict[str, Any]:
+    """Simulate ``model`` and write the run's files into ``out_dir``; return the summary.
+
+    Parameters
+    ----------
+    model : the model to run
+    out_dir : folder for result.nc, summary.json, trajectories.png, timeseries.png
+    duration : simulated time, s (default: from ``model.solver``)
+    callback : progress callback of :func:`bhadyn.simulate.simulate`
+    figures : also write the two figures
+    """
+    from .results import save_result
+    from .simulate import simulate
+    from .summary import summarize
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sol = simulate(model, duration=duration, callback=callback)
+    summary = _json_safe(summarize(sol))
+    (out / "model.toml").write_text(dump_toml(model))
+    save_result(sol, out / RESULT)
+    (out / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
+    if figures:
+        from .plot import plot_timeseries, plot_trajectories
+
+        plot_trajectories(sol, summary).savefig(out / "trajectories.png", dpi=130)
+        plot_timeseries(sol).savefig(out / "timeseries.png", dpi=110)
+    return summary
