@@ -231,8 +231,12 @@ def element_matrices(
         k_plane = k_plane + kga[:, None, None] * _integrate(gamma, gamma, L)
     kg_plane = _integrate(dNv, dNv, L)
 
-    mass = _both_planes(m_plane) + _bar(rho * A * L, AXIAL, True) + _bar(rho * Ip * L, TORSION, True)
-    stiffness = _both_planes(k_plane) + _bar(E * A / L, AXIAL, False) + _bar(G * Ip / L, TORSION, False)
+    mass = (
+        _both_planes(m_plane) + _bar(rho * A * L, AXIAL, True) + _bar(rho * Ip * L, TORSION, True)
+    )
+    stiffness = (
+        _both_planes(k_plane) + _bar(E * A / L, AXIAL, False) + _bar(G * Ip / L, TORSION, False)
+    )
     geometric = _both_planes(kg_plane)
 
     # Slope functions mapped to the 12 element DOFs: θy = Nb·q[XZ], θx = −Nb·(s ⊙ q[YZ]).

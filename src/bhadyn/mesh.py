@@ -110,8 +110,9 @@ def build_mesh(model: BHAModel) -> Mesh:
     """Mesh the string: section ends and measuring positions become nodes.
 
     The element count requested by ``numerics`` sets a target length ``h = L / n``; every
-    section is cut into ``ceil(length / h)`` equal elements (a bit into one); then each measuring position that
-    does not fall on a node splits the element that holds it.
+    section is cut into ``ceil(length / h)`` equal elements (a bit into one); then each
+    measuring position moves a node within 5 % of an element onto itself, or splits the
+    element that holds it.
     """
     total = model.length
     h = total / model.n_elements

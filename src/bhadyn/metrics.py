@@ -21,16 +21,21 @@ The number of self-intersections of the *whole* polyline is not a usable measure
 path retraced :math:`k` times crosses itself about :math:`k^2` times (every pass of one branch
 of a figure-of-eight crosses every pass of the other), so a count "per revolution" would grow
 with the record length. The path is therefore cut into consecutive windows, each one *cycle*
-long (the longer of one string revolution and one period of the dominant whirl frequency, at
-most :data:`CROSSING_MAX_WINDOW_REVS` revolutions), and the crossings are counted inside each
-window. Before counting, the path is low-pass filtered at :data:`CROSSING_CUTOFF_HARMONIC`
-times the rotary frequency (sensor noise otherwise makes a back-and-forth swing cross its own
-return path at random) and resampled to :data:`CROSSING_POINTS_PER_REV` points per revolution
-(so the count does not depend on the sampling rate). A crossing counts only when the two
-segments cross at an angle of at least :data:`CROSSING_MIN_ANGLE_DEG` (retracing a path with
-noise gives near-parallel crossings) and the loop it closes reaches at least
-:data:`CROSSING_MIN_LOOP_OVER_C` clearances from the crossing point (noise makes tiny loops at
-the turning points of a swing).
+long, and the crossings are counted inside each window. The cycle is the period of the
+*fundamental*: the lowest frequency whose spectral power reaches
+:data:`FUNDAMENTAL_MIN_POWER_FRACTION` of the dominant peak (so a figure-of-eight whose
+vertical twice-per-cycle component dominates is still counted over its whole period), kept
+between :data:`CROSSING_MIN_WINDOW_REVS` and :data:`CROSSING_MAX_WINDOW_REVS` revolutions.
+Before counting, the path is low-pass filtered at :data:`CROSSING_CUTOFF_HARMONIC` times the
+faster of the rotary and cycle frequencies (sensor noise otherwise makes a back-and-forth swing
+cross its own return path at random), after resampling (by interval averages) to
+:data:`CROSSING_POINTS_PER_CUTOFF` points per period of that cutoff, so the count does not
+depend on the sampling rate. A crossing counts only when the two segments cross at an angle of
+at least :data:`CROSSING_MIN_ANGLE_DEG` (retracing a path with noise gives near-parallel
+crossings) and the loop it closes reaches at least :data:`CROSSING_MIN_LOOP_OVER_C` clearances
+from the crossing point (noise makes tiny loops at the turning points of a swing). All segment
+pairs of a window are tested at once (vectorised), so the cost is O(n m) for n resampled points
+and m points per window.
 """
 
 from __future__ import annotations
@@ -67,21 +72,30 @@ WHIRL_DIRECTION_MIN_RATIO = 2.0
 is at least this many times the power at the mirrored frequency; below that the motion is a
 back-and-forth oscillation (equal peaks at +f and -f) and the direction is ``"none"``."""
 
+FUNDAMENTAL_MIN_POWER_FRACTION = 0.1
+"""A spectral peak (a local maximum) is a candidate fundamental when its power is at least this
+fraction of the dominant peak's (a component of a third of the dominant amplitude still counts)."""
+
 CROSSING_CUTOFF_HARMONIC = 4.0
-"""Low-pass cutoff before counting self-crossings, in multiples of the rotary frequency. Four
-harmonics keep the shapes named in SPEC §6 (a figure-of-eight needs the 2nd) and remove sensor
-noise, which would otherwise make a swing cross its own return path at random."""
+"""Low-pass cutoff before counting self-crossings, in multiples of the faster of the rotary and
+cycle frequencies. Four harmonics keep the shapes named in SPEC §6 (a figure-of-eight needs the
+2nd) and remove sensor noise, which would otherwise make a swing cross its own return path at
+random."""
 
 CROSSING_FILTER_ORDER = 4
 """Order of the zero-phase Butterworth low-pass (applied forward and backward)."""
 
-CROSSING_POINTS_PER_REV = 32
-"""Points per string revolution of the resampled path whose crossings are counted: fixes the
-cost and makes the count independent of the sampling rate (8 points per period of the cutoff
-harmonic)."""
+CROSSING_POINTS_PER_CUTOFF = 16
+"""Points per period of the cutoff frequency of the resampled path whose crossings are counted
+(64 per revolution in the common case): fixes the cost and makes the count independent of the
+sampling rate. Coarser polygons of two passes along the same circle cross at the angle between
+their chords (360°/points per orbit), which must stay below ``CROSSING_MIN_ANGLE_DEG``."""
+
+CROSSING_MIN_WINDOW_REVS = 1.0 / 16.0
+"""Shortest counting window, in revolutions (a fast whirl has a short cycle)."""
 
 CROSSING_MAX_WINDOW_REVS = 4.0
-"""Longest counting window, in revolutions (bounds the O(m^2) pair test per window)."""
+"""Longest counting window, in revolutions (bounds the O(m^2) pair test per window, m <= 256)."""
 
 CROSSING_MIN_ANGLE_DEG = 20.0
 """Smallest angle between two crossing segments for the crossing to count, in degrees. A retraced
@@ -139,7 +153,7 @@ class TrajectoryMetrics:
         Self-crossings per counting window of ``cycle_revs`` revolutions: about 1 for a
         figure-of-eight traced once per cycle, 0 for a circle or a swing along an arc.
     cycle_revs
-        Length of the counting window, revolutions.
+        Length of the counting window (the period of the fundamental, clipped), revolutions.
     revolutions
         String revolutions analysed (duration x rpm / 60).
     duration_s
@@ -295,11 +309,13 @@ def trajectory_metrics(
     t_u = np.linspace(t_arr[0], t_arr[-1], n)
     z_u = np.interp(t_u, t_arr, x_arr) + 1j * np.interp(t_u, t_arr, y_arr)
     dt_u = duration / (n - 1)
-    frequency, direction, fb_ratio = _spectrum_measures(z_u, dt_u)
+    frequency, direction, fb_ratio, fundamental = _spectrum_measures(z_u, dt_u)
 
     cycle_revs = 1.0
-    if math.isfinite(frequency) and frequency > 0.0:
-        cycle_revs = min(max(f_rot / frequency, 1.0), CROSSING_MAX_WINDOW_REVS)
+    if math.isfinite(fundamental) and fundamental > 0.0:
+        cycle_revs = min(
+            max(f_rot / fundamental, CROSSING_MIN_WINDOW_REVS), CROSSING_MAX_WINDOW_REVS
+        )
     per_cycle, cycle_revs = _crossings_per_cycle(
         z_u, dt_u, f_rot=f_rot, cycle_revs=cycle_revs, clearance=clearance
     )
@@ -394,8 +410,8 @@ def _angular_span(phi: FloatArray) -> float:
     return 2.0 * np.pi - largest
 
 
-def _spectrum_measures(z: NDArray[np.complex128], dt: float) -> tuple[float, str, float]:
-    """Dominant signed frequency, direction and forward/backward energy ratio of z(t)."""
+def _spectrum_measures(z: NDArray[np.complex128], dt: float) -> tuple[float, str, float, float]:
+    """Dominant frequency (Hz), its direction, forward/backward energy ratio, fundamental (Hz)."""
     n = z.size
     window = np.hanning(n + 1)[:-1]  # periodic Hann: no zero at both ends of the record
     zc = z - np.sum(window * z) / np.sum(window)  # windowed DC bin exactly empty
@@ -409,7 +425,7 @@ def _spectrum_measures(z: NDArray[np.complex128], dt: float) -> tuple[float, str
     backward = float(np.sum(power[usable & (freqs > 0.0)]))
     total = forward + backward
     if not total > 0.0 or not math.isfinite(total):
-        return math.nan, "none", math.nan
+        return math.nan, "none", math.nan, math.nan
     fb_ratio = forward / backward if backward > 0.0 else math.inf
 
     masked = np.where(usable, power, -1.0)
@@ -432,7 +448,11 @@ def _spectrum_measures(z: NDArray[np.complex128], dt: float) -> tuple[float, str
         direction = "forward" if frequency < 0.0 else "backward"
     else:
         direction = "none"
-    return abs(frequency), direction, fb_ratio
+    # Peaks only: the Hann main lobe puts a quarter of a peak's power in each neighbouring bin.
+    peak = (power >= np.roll(power, 1)) & (power >= np.roll(power, -1))
+    strong = usable & peak & (power >= FUNDAMENTAL_MIN_POWER_FRACTION * power[k])
+    fundamental = float(np.min(np.abs(freqs[strong])))
+    return abs(frequency), direction, fb_ratio, fundamental
 
 
 def _crossings_per_cycle(
@@ -443,27 +463,34 @@ def _crossings_per_cycle(
     Returns the mean count per window and the window length actually used, in revolutions.
     """
     n = z.size
-    fs = 1.0 / dt
-    cutoff = CROSSING_CUTOFF_HARMONIC * f_rot
-    smooth = z
-    if cutoff < 0.5 * fs:
+    cutoff = CROSSING_CUTOFF_HARMONIC * f_rot * max(1.0, 1.0 / cycle_revs)
+    duration = dt * (n - 1)
+    n_dec = max(int(round(duration * cutoff * CROSSING_POINTS_PER_CUTOFF)) + 1, 3)
+    if n_dec < n:
+        # Decimate by averaging over each new interval (a boxcar anti-alias filter, exact for
+        # any ratio of rates, via the running integral), so that the Butterworth filter below
+        # always runs at a well-conditioned normalised cutoff of 2 / CROSSING_POINTS_PER_CUTOFF;
+        # filtering at the original rate would be ill-conditioned for fast sampling.
+        step = duration / (n_dec - 1)
+        t = np.arange(n) * dt
+        running = np.concatenate(([0.0], np.cumsum(0.5 * (z[1:] + z[:-1]) * dt)))
+        lo = np.clip(np.arange(n_dec) * step - 0.5 * step, 0.0, duration)
+        hi = np.clip(np.arange(n_dec) * step + 0.5 * step, 0.0, duration)
+        integral = (np.interp(hi, t, running.real) - np.interp(lo, t, running.real)) + 1j * (
+            np.interp(hi, t, running.imag) - np.interp(lo, t, running.imag)
+        )
+        smooth = integral / (hi - lo)
+    else:
+        step, smooth = dt, z
+    wn = 2.0 * cutoff * step  # cutoff over the Nyquist frequency of the (decimated) series
+    if wn < 1.0 and smooth.size > 3:
         from scipy.signal import butter, sosfiltfilt
 
-        sos = butter(CROSSING_FILTER_ORDER, cutoff, fs=fs, output="sos")
-        padlen = min(3 * (2 * sos.shape[0] + 1), n - 1)
-        smooth = sosfiltfilt(sos, z.real, padlen=padlen) + 1j * sosfiltfilt(
-            sos, z.imag, padlen=padlen
+        sos = butter(CROSSING_FILTER_ORDER, wn, output="sos")
+        padlen = min(3 * (2 * sos.shape[0] + 1), smooth.size - 1)
+        smooth = sosfiltfilt(sos, smooth.real, padlen=padlen) + 1j * sosfiltfilt(
+            sos, smooth.imag, padlen=padlen
         )
-    duration = dt * (n - 1)
-    points_per_rev = min(float(CROSSING_POINTS_PER_REV), 1.0 / (f_rot * dt))
-    n_dec = max(int(round(duration * f_rot * points_per_rev)) + 1, 3)
-    if n_dec < n:
-        t = np.arange(n) * dt
-        t_dec = np.linspace(0.0, duration, n_dec)
-        smooth = np.interp(t_dec, t, smooth.real) + 1j * np.interp(t_dec, t, smooth.imag)
-        step = duration / (n_dec - 1)
-    else:
-        step = dt
     segments_per_window = max(int(round(cycle_revs / (f_rot * step))), 3)
     n_windows = (smooth.size - 1) // segments_per_window
     if n_windows == 0:  # record shorter than one cycle: count the whole of it

@@ -215,7 +215,9 @@ def solve_modes(
     )
 
 
-def _critical_speeds(modes: list[Mode], rpms: list[float], harmonics: tuple[int, ...]) -> list[float]:
+def _critical_speeds(
+    modes: list[Mode], rpms: list[float], harmonics: tuple[int, ...]
+) -> list[float]:
     """Speeds (r/min) where a lateral whirl frequency crosses k × the rotation frequency."""
     out: list[float] = []
     lateral = [m for m in modes if m.type == "lateral" and m.stable]

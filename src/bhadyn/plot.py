@@ -45,8 +45,9 @@ def plot_static(res: StaticResult) -> Figure:
         ax.set_ylabel(name)
     ax1.legend(loc="upper right", fontsize=8)
     ax1.set_title(
-        f"{res.system.model.name}: static equilibrium — contact from {res.touchdown_from_bit or 0:.3f} m "
-        f"to {s[-1] - (res.touchdown_from_top or 0):.3f} m from the bit (shaded)"
+        f"{res.system.model.name}: static equilibrium — contact from "
+        f"{res.touchdown_from_bit or 0:.3f} m to {s[-1] - (res.touchdown_from_top or 0):.3f} m "
+        "from the bit (shaded)"
         if res.contact_intervals
         else f"{res.system.model.name}: static equilibrium — no wall contact"
     )

@@ -115,6 +115,7 @@ class ModelScales:
     hole_diameter : wellbore diameter D, m
     clearance : radial clearance c = (D − d) / 2 of the collar, m
     youngs_modulus : E of the collar, Pa
+    poisson_ratio : ν of the collar
     density : ρ of the collar, kg/m³
     fluid_density : ρ_f, kg/m³
     area : collar cross-section A, m²
@@ -136,6 +137,7 @@ class ModelScales:
     hole_diameter: float
     clearance: float
     youngs_modulus: float
+    poisson_ratio: float
     density: float
     fluid_density: float
     area: float
@@ -163,6 +165,19 @@ class ModelScales:
     def mass_per_length(self) -> float:
         """ρA, kg/m (structural; no fluid added mass)."""
         return self.density * self.area
+
+    @property
+    def free_span(self) -> float:
+        """ℓ_s = (24 EI c / w)^(1/4): lift-off distance from a bit pinned on the hole axis, m.
+
+        The collar leaves the pinned bit, sags under its weight w and meets the wall
+        tangentially at ℓ_s. On EI y⁗ = −w with y = y′ = y″ = 0 at the touch point (the part
+        on the wall is straight), y″ = 0 and y = c at the bit, w ℓ_s⁴ / (24 EI) = c.
+        Infinite when there is no lateral weight.
+        """
+        if self.lateral_weight == 0.0:
+            return math.inf
+        return (24.0 * self.bending_stiffness * self.clearance / self.lateral_weight) ** 0.25
 
     @property
     def first_bending_frequency(self) -> float:
@@ -207,6 +222,7 @@ def model_scales(
         hole_diameter=model.wellbore.diameter,
         clearance=(model.wellbore.diameter - sec.wall_contact_diameter) / 2.0,
         youngs_modulus=mat.youngs_modulus,
+        poisson_ratio=mat.poisson_ratio,
         density=mat.density,
         fluid_density=model.fluid.density,
         area=sec.area,
@@ -433,7 +449,9 @@ def dimensionless_groups(
     - centrifugal: ρA c Ω² / w (= Ω² c / g horizontal in air), centrifugal force of the collar
       whirling on the clearance circle over its weight (a Froude number);
     - axial load: WOB L² / (E I) (π² at Euler buckling of a pinned–pinned span);
-    - friction: μ; eccentricity: e / c;
+    - free span: ℓ_s / L = (24 / Π_gravity)^(1/4), lift-off length at the bit (a view of the
+      gravity group where the motion states are measured);
+    - friction: μ; torsion: GJ / EI = 1 / (1 + ν); buoyancy: ρ_f / ρ; eccentricity: e / c;
     - numerical: contact penalty w / (K_c c), the wall penetration under self-weight in
       clearances; friction regularisation v_ε / (Ω d / 2), over the surface speed.
     """
@@ -488,7 +506,27 @@ def dimensionless_groups(
             *both(lambda s: s.weight_on_bit * s.length**2 / s.bending_stiffness),
             note=f"at WOB {m.weight_on_bit:.4g} N (lab), {p.weight_on_bit:.4g} N (field)",
         ),
+        _group(
+            "free_span",
+            "lift-off length at the bit over string length",
+            "ℓ_s/L = (24 EI c/w)^(1/4)/L",
+            *both(lambda s: s.free_span / s.length),
+            note="(24/Π_gravity)^(1/4): where the collar first rests on the wall",
+        ),
         _group("friction", "wall friction coefficient", "μ", *both(lambda s: s.friction)),
+        _group(
+            "torsion",
+            "torsional over bending stiffness",
+            "GJ/(EI) = 1/(1+ν)",
+            *both(lambda s: 1.0 / (1.0 + s.poisson_ratio)),
+            note="couples the friction torque to the lateral motion",
+        ),
+        _group(
+            "buoyancy",
+            "fluid over collar density",
+            "ρ_f/ρ",
+            *both(lambda s: s.fluid_density / s.density),
+        ),
         _group(
             "eccentricity",
             "mass eccentricity over clearance",
@@ -629,7 +667,8 @@ class TableRow:
     unit : unit of the values (``m``, ``r/min``, ``N`` or ``-``)
     lab : model values
     field : field equivalents by the study's rules
-    field_dimensional : field equivalents by dimensional analysis, where they differ (rpm)
+    field_dimensional : field equivalents by dimensional analysis, where they differ: rpm
+        keeping Ω/ω₁, positions keeping s/ℓ_s (the fraction of the free span at the bit)
     rule : how the field values were obtained
     """
 
@@ -761,6 +800,9 @@ def similarity_report(
             )
     groups = dimensionless_groups(lab, field, lab_wob=lab_wob, field_wob=field_wob)
 
+    m = model_scales(lab)
+    p = model_scales(field)
+    span_ratio = p.free_span / m.free_span
     table = (
         TableRow(
             "position",
@@ -768,8 +810,8 @@ def similarity_report(
             "m",
             tuple(float(x) for x in positions),
             tuple(float(x) * r.length_ratio_string for x in positions),
-            None,
-            f"× L_p/L_m = {r.length_ratio_string:.4g}",
+            tuple(float(x) * span_ratio for x in positions),
+            f"× L_p/L_m = {r.length_ratio_string:.4g}; × {span_ratio:.4g} keeps s/ℓ_s",
         ),
         TableRow(
             "rpm",
@@ -801,8 +843,6 @@ def similarity_report(
         ),
     )
 
-    m = model_scales(lab)
-    p = model_scales(field)
     elastic = _ratio_of(groups, "elastic")
     centrifugal = _ratio_of(groups, "centrifugal")
     speed_rules = []
@@ -839,6 +879,15 @@ def similarity_report(
             "The speed-dependent groups are tied by Π_centrifugal·Π_gravity = (β₁L)⁴ "
             "Π_elastic², so no rotary speed keeps both Ω/ω₁ and Ω² c/g unless the gravity "
             f"group is kept; this pair distorts it by {_ratio_text(_ratio_of(groups, 'gravity'))}."
+        )
+    span = next(g for g in groups if g.key == "free_span")
+    if span.verdict == "distorted":
+        notes.append(
+            f"The collar lifts off the wall ℓ_s = {m.free_span:.4g} m from the bit in the lab "
+            f"and {p.free_span:.4g} m in the field (ratio {span_ratio:.4g}, not "
+            f"{r.length_ratio_string:.4g}); a position scaled by the length ratio lies "
+            f"{r.length_ratio_string / span_ratio:.3g} times further into the free span (the "
+            "dimensional column keeps s/ℓ_s instead)."
         )
     if not math.isclose(p.rpm, m.rpm * r.rotary_speed_ratio_quoted, rel_tol=1e-9):
         notes.append(
