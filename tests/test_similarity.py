@@ -15,7 +15,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from bhadyn.config import default_model, load_model
+from bhadyn.config import load_model
 from bhadyn.similarity import (
     STUDY_ROTARY_SPEED_RATIO,
     dimensionless_groups,
@@ -37,7 +37,9 @@ RPM_M, RPM_P = 100.0, 25.0
 
 @pytest.fixture(scope="module")
 def lab():
-    return default_model()
+    # The rig without its calibrated eccentricity (the field file has none): the groups below
+    # were derived by hand for a pair without eccentricity.
+    return load_model(None, {"eccentricity.magnitude": 0.0})
 
 
 @pytest.fixture(scope="module")
@@ -131,6 +133,13 @@ def test_spec7_field_column(report):
         for rpm in (100, 300, 500, 700)
     ]
     assert_allclose(rows["rpm"].field_dimensional, expected_dim, rtol=1e-12)
+    # and a different position column: the same fraction of the free span at the bit
+    span_ratio = ((E_P * D_P**2 * C_P / RHO_P) / (E_M * D_M**2 * C_M / RHO_M)) ** 0.25
+    assert_allclose(
+        rows["position"].field_dimensional,
+        [s * span_ratio for s in (0.05, 0.1, 0.3, 1.0)],
+        rtol=1e-12,
+    )
 
 
 def test_groups_by_hand(report):
@@ -153,6 +162,12 @@ def test_groups_by_hand(report):
         "centrifugal": (om_m**2 * C_M / G, om_p**2 * C_P / G),
         "axial_load": (wob_m * L_M**2 / ei_m, wob_p * L_P**2 / ei_p),
         "friction": (0.2, 0.2),
+        "torsion": (1 / 1.47, 1 / 1.3),  # GJ/EI = 2G/E = 1/(1+ν), ν 0.47 (PMMA), 0.3 (steel)
+        # lift-off at the pinned bit: y = w ξ³(2ℓ−ξ)/(24 EI) from the touch point, y(ℓ) = c
+        "free_span": (
+            (24 * ei_m * C_M / w_m) ** 0.25 / L_M,
+            (24 * ei_p * C_P / w_p) ** 0.25 / L_P,
+        ),
         "contact_penalty": (w_m / (5e4 * C_M), w_p / (1.4e7 * C_P)),
         "friction_regularisation": (1e-3 / (om_m * D_M / 2), 1e-2 / (om_p * D_P / 2)),
     }
@@ -166,6 +181,8 @@ def test_groups_by_hand(report):
     assert_allclose(report.group("elastic").ratio, 3.273, rtol=1e-3)
     assert_allclose(report.group("gravity").ratio, 3.903, rtol=1e-3)
     assert_allclose(report.group("centrifugal").ratio, 2.744, rtol=1e-3)
+    assert_allclose(report.group("free_span").lab * L_M, 0.346, rtol=1e-3)
+    assert_allclose(report.group("free_span").field * L_P, 10.59, rtol=1e-3)
 
 
 def test_verdicts(report):
@@ -177,7 +194,10 @@ def test_verdicts(report):
         "slenderness": "preserved",
         "centrifugal": "distorted",
         "axial_load": "preserved",
+        "free_span": "distorted",
         "friction": "preserved",
+        "torsion": "distorted",
+        "buoyancy": "not exercised",
         "eccentricity": "not exercised",
         "contact_penalty": "preserved",
         "friction_regularisation": "preserved",
@@ -185,6 +205,13 @@ def test_verdicts(report):
     assert report.group("gravity").statement == "distorted by factor 3.9"
     assert report.group("elastic").statement == "distorted by factor 3.27"
     assert report.group("eccentricity").preserved is None
+
+
+def test_free_span_is_the_gravity_group(report):
+    # ℓ_s/L = (24/Π_gravity)^(1/4), so the two verdicts cannot disagree
+    for side in ("lab", "field"):
+        span = getattr(report.group("free_span"), side)
+        assert_allclose(span, (24 / getattr(report.group("gravity"), side)) ** 0.25, rtol=1e-12)
 
 
 def test_group_identity(lab, field):

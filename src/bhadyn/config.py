@@ -383,13 +383,39 @@ def _problem_line(path: str, value: Any, msg: str) -> str:
     return f"{path}: {value!r} — {msg}"
 
 
+def _allowed_keys(loc: tuple[Any, ...]) -> list[str]:
+    """Field names of the model class found at ``loc`` inside a BHAModel, if any."""
+    import typing
+
+    cls: Any = BHAModel
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        info = getattr(cls, "model_fields", {}).get(part)
+        if info is None:
+            return []
+        ann = info.annotation
+        for arg in (ann, *typing.get_args(ann)):
+            inner = typing.get_args(arg) or (arg,)
+            found = [a for a in inner if isinstance(a, type) and issubclass(a, BaseModel)]
+            if found:
+                cls = found[0]
+                break
+        else:
+            return []
+    return list(getattr(cls, "model_fields", {}))
+
+
 def _from_validation_error(err: ValidationError) -> ModelError:
     problems = []
     for e in err.errors():
         loc = ".".join(str(p) for p in e["loc"])
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
-            msg = "unknown key (not part of the model description)"
+            allowed = _allowed_keys(e["loc"][:-1])
+            msg = "unknown key (not part of the model description)" + (
+                f"; allowed here: {', '.join(allowed)}" if allowed else ""
+            )
         value = e.get("input") if loc else None
         if isinstance(value, (dict, list)):
             value = None

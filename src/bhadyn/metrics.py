@@ -332,7 +332,7 @@ def trajectory_metrics(
         contact_fraction=float(np.mean(in_contact)),
         arc_span_deg=math.degrees(_angular_span(phi[in_contact])),
         angular_span_deg=math.degrees(_angular_span(phi)),
-        mean_angle_deg=math.degrees(math.atan2(x_mean, -y_mean)),
+        mean_angle_deg=math.degrees(math.atan2(x_mean, 0.0 - y_mean)),  # not -0.0: 180°
         whirl_frequency_hz=frequency,
         whirl_direction=direction,
         forward_backward_ratio=fb_ratio,

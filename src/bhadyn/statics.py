@@ -18,6 +18,7 @@ All values SI; lateral displacements in the SPEC §3 view (x right, y up).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -197,6 +198,7 @@ def solve_static(
         _, _, e_c, _ = _contact_terms(system, qq, tangent=False)
         return float(0.5 * qf @ (Kf @ qf) - ff @ qf + e_c)
 
+    diag_scale = sp.diags(np.abs(Kf.diagonal()) + 1e-30)
     iterations = 0
     converged = False
     for iterations in range(1, mdl.numerics.static_max_iterations + 1):  # noqa: B007
@@ -214,14 +216,21 @@ def solve_static(
                 "leave the string free to move as a rigid body"
             ) from None
         dq = -lu.solve(g)
-        if not np.all(np.isfinite(dq)):
-            raise SolverError("static solve: Newton step is not finite (singular stiffness)")
-        slope = float(g @ dq)
-        if slope >= 0:
-            raise SolverError(
-                "static solve: the stiffness is not positive definite — the axial load "
-                f"(WOB {mdl.operation.wob} N) exceeds the buckling load of this string"
-            )
+        slope = float(g @ dq) if np.all(np.isfinite(dq)) else math.inf
+        # Under a WOB above the free string's Euler load, H is indefinite until the wall takes
+        # hold: regularise (Levenberg–Marquardt) until the step descends; the wall bounds Π.
+        lam = 0.0
+        while slope >= 0:
+            if not np.any(system.contact.active) or lam > 1e8:
+                raise SolverError(
+                    "static solve: the stiffness is not positive definite — the axial load "
+                    f"(WOB {mdl.operation.wob} N) exceeds the buckling load of this string"
+                    + ("" if np.any(system.contact.active) else " and no wall holds it")
+                )
+            lam = 1e-6 if lam == 0.0 else 10.0 * lam
+            H_reg = (H + lam * diag_scale).tocsc()
+            dq = -spla.splu(H_reg).solve(g)
+            slope = float(g @ dq) if np.all(np.isfinite(dq)) else math.inf
         pi0 = potential(q)
         alpha = 1.0
         while True:

@@ -65,7 +65,10 @@ def to_si(value: Any, unit: str) -> float:
     try:
         quantity = ureg.Quantity(text)
     except Exception as exc:  # pint raises several unrelated exception types
-        raise UnitError(f"cannot read {value!r} as a quantity ({exc})") from None
+        raise UnitError(
+            f"cannot read {value!r} as a quantity ({exc}); expected a number in {unit} or a "
+            f"quantity convertible to {unit}, e.g. '5 {unit}'"
+        ) from None
     if not hasattr(quantity, "to"):
         return float(quantity)
     try:
