@@ -44,6 +44,9 @@ DENSE_LIMIT = 2500
 #: |Re λ| / |λ| above which a gyroscopic mode counts as unstable.
 UNSTABLE_TOL = 1e-7
 
+#: Smallest |Im(a b̄)| / (|a|² + |b|²) of a lateral mode that gets a whirl direction (½: circle).
+WHIRL_MIN_ELLIPTICITY = 1e-3
+
 ModeType = Literal["lateral", "axial", "torsional"]
 
 
@@ -117,7 +120,11 @@ def _classify(
     # x = Re(a e^{iωt}), y = Re(b e^{iωt}): the time average of x ẏ − y ẋ is ω Im(a conj(b))/2;
     # positive is counter-clockwise (e.g. a = 1, b = −i gives x = cos ωt, y = sin ωt).
     orbit = float(np.sum(np.imag(full_x * np.conj(full_y))))
-    if abs(orbit) < 1e-12 * float(np.sum(np.abs(full_x) ** 2 + np.abs(full_y) ** 2)):
+    # A near-planar orbit (|Im(a b̄)| ≪ |a|² + |b|², e.g. across the wall) has no whirl sense;
+    # a circular one has the ratio ½.
+    if abs(orbit) < WHIRL_MIN_ELLIPTICITY * float(
+        np.sum(np.abs(full_x) ** 2 + np.abs(full_y) ** 2)
+    ):
         return kind, None
     return kind, ("forward" if np.sign(orbit) == np.sign(spin) else "backward")
 
