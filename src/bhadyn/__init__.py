@@ -20,11 +20,23 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
+from .modal import solve_modes  # noqa: E402
+from .results import load_result  # noqa: E402
+from .simulate import Solution, Status, simulate  # noqa: E402
+from .statics import SolverError, solve_static  # noqa: E402
+
 __all__ = [
     "BHAModel",
     "BhadynWarning",
     "ModelError",
+    "Solution",
+    "SolverError",
+    "Status",
     "__version__",
     "default_model",
     "load_model",
+    "load_result",
+    "simulate",
+    "solve_modes",
+    "solve_static",
 ]
