@@ -81,7 +81,7 @@ def check(model: ModelArg = None, set_: SetOpt = None, as_json: JsonOpt = False)
         _json({"model": m.model_dump(mode="json"), "derived": derived})
         return
     console.print(f"[bold]model {m.name}[/] — valid; resolved in SI:\n")
-    console.print(dump_toml(m), highlight=False)
+    sys.stdout.write(dump_toml(m) + "\n")
     table = Table(title="derived numbers (SI)")
     for col in ("section", "kind", "length m", "mass kg", "EI N·m²", "clearance mm", "w_b N/m"):
         table.add_column(col, justify="right")
@@ -398,7 +398,141 @@ def scale(
     if as_json:
         _json(report.to_dict())
     else:
-        console.print(render_text(report), highlight=False)
+        sys.stdout.write(render_text(report) + "\n")
+
+
+@app.command()
+def study(
+    name: Annotated[
+        str,
+        typer.Argument(help="positions, rpm, wob, friction, all, or a study TOML file."),
+    ],
+    model: Annotated[
+        Path | None,
+        typer.Option("--model", help="Base model TOML (default: the study's, else the rig)."),
+    ] = None,
+    set_: SetOpt = None,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", min=1, help="Local processes (default: all cores; 1: serial)."),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT."),
+    ] = None,
+    shared_dir: Annotated[
+        bool,
+        typer.Option("--shared-dir", help="Dask workers write straight into --out (shared FS)."),
+    ] = False,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help="Output folder (default bhadyn-study/NAME; 'all': DIR/NAME)."),
+    ] = None,
+    short: Annotated[
+        bool, typer.Option("--short", help="Coarse mesh, few revolutions (the CI form).")
+    ] = False,
+    as_json: JsonOpt = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> None:
+    """Parameter study: the cases of a grid in parallel (or on a Dask cluster), resumable,
+    with summary.csv and figures per study; `positions` is set beside SPEC §7's reference."""
+    from .sweep import (
+        StudyError,
+        StudyEvent,
+        load_study,
+        position_reference_rows,
+        run_studies,
+    )
+
+    try:
+        studies = load_study(name)
+    except StudyError as exc:
+        raise _fail(str(exc), 2) from None
+    if out is None:
+        out = Path("bhadyn-study") if name == "all" else Path("bhadyn-study") / studies[0].name
+    with _progress_bar(quiet or as_json) as bar:
+        task: list[Any] = []
+
+        def progress(ev: StudyEvent) -> None:
+            if ev.kind == "planned":
+                note = f"{ev.skipped} already done" if ev.skipped else ""
+                task.append(bar.add_task("cases", total=max(ev.total, 1), sim=note))
+                if ev.total == 0:
+                    bar.update(task[0], completed=1)
+                return
+            mark = "[red]failed[/]" if ev.kind == "failed" else "done"
+            bar.update(task[0], completed=ev.done, sim=f"{ev.done}/{ev.total} ({ev.case} {mark})")
+
+        try:
+            results = run_studies(
+                studies,
+                out,
+                model=model,
+                overrides=set_ or [],
+                short=True if short else None,
+                workers=workers,
+                scheduler=scheduler,
+                shared_filesystem=shared_dir,
+                callback=progress,
+                nest=name == "all",
+            )
+        except ModelError as exc:
+            raise _fail(str(exc), 2) from None
+        except StudyError as exc:
+            raise _fail(str(exc), 2) from None
+    if as_json:
+        _json({"studies": [r.to_dict() for r in results]})
+    else:
+        for res in results:
+            st = res.study
+            table = Table(title=f"{st.name}: {st.title}")
+            for col in ("case", *st.axis_paths, "s m", "X mm", "Y mm", "contact", "whirl", "state"):
+                table.add_column(col, justify="right")
+            for r in res.rows:
+                has = r.get("x_range_mm") is not None
+                whirl = (
+                    f"{r['whirl_frequency_hz']:.3g} Hz {r['whirl_direction']}"
+                    if r.get("whirl_frequency_hz") is not None
+                    else "—"
+                )
+                table.add_row(
+                    r["case"],
+                    *(str(r[p]) for p in st.axis_paths),
+                    f"{r['s_m']:g}",
+                    f"{r['x_range_mm']:.3f}" if has else "—",
+                    f"{r['y_range_mm']:.3f}" if has else "—",
+                    f"{r['contact_fraction']:.2f}" if has else "—",
+                    whirl,
+                    r.get("state") or r["status"],
+                )
+            console.print(table)
+            if not st.axes:
+                ref = Table(title="beside the reference (SPEC §7; Li et al., Energies 2020)")
+                for col in ("s m", "X mm", "X ref", "Y mm", "Y ref", "state", "state named"):
+                    ref.add_column(col, justify="right")
+                for r in position_reference_rows(res.rows):
+                    ref.add_row(
+                        f"{r['s_m']:g}",
+                        "—" if r["x_mm"] is None else f"{r['x_mm']:.3f}",
+                        f"{r['x_ref_mm']:.2f}",
+                        "—" if r["y_mm"] is None else f"{r['y_mm']:.3f}",
+                        f"{r['y_ref_mm']:.2f}",
+                        r["state"] or "—",
+                        r["state_ref"],
+                    )
+                console.print(ref)
+            counts = {h: sum(c.how == h for c in res.cases) for h in ("run", "skipped", "copied")}
+            console.print(
+                f"{len(res.cases)} cases ({counts['run']} run, {counts['skipped']} already "
+                f"done, {counts['copied']} copied); files in {res.directory}/",
+                highlight=False,
+            )
+    failed = [(r.study.name, c) for r in results for c in r.failed]
+    for sname, c in failed:
+        why = c.error.splitlines()[0] if c.error else (c.summary or {}).get("message", "")
+        err_console.print(f"[bold red]case {sname}/{c.case.id} failed:[/] {why}", highlight=False)
+    if failed:
+        raise typer.Exit(1)
 
 
 def main() -> None:  # pragma: no cover
