@@ -457,7 +457,6 @@ def simulate(
         t1 = t + h
         rate1 = drive.rate(t1)
         ab0 = const_band(h, rate1)
-        Ct1 = dyn.C + rate1 * dyn.G
         # predictor: constant acceleration
         qn = q + h * v + 0.5 * h * h * a
         converged = False
@@ -470,7 +469,7 @@ def simulate(
             r = (
                 (1 - am) * (dyn.M @ an)
                 + am * (dyn.M @ a)
-                + (1 - af) * (dyn.K @ qn + Ct1 @ vn - f1)
+                + (1 - af) * (dyn.K @ qn + dyn.C @ vn + rate1 * (dyn.G @ vn) - f1)
                 + af * g_n
             )
             assert dq is not None and dv is not None
@@ -516,7 +515,7 @@ def simulate(
         an = (qn - q - h * v) / (be * h * h) - (0.5 - be) / be * a
         vn = v + h * ((1 - ga) * a + ga * an)
         f1, _, _, res = dyn.forces(qn, vn, t1, drive, tangent=False)
-        g_n = dyn.K @ qn + Ct1 @ vn - f1
+        g_n = dyn.K @ qn + dyn.C @ vn + rate1 * (dyn.G @ vn) - f1
         q, v, a, t = qn, vn, an, t1
         prev_contact = res.in_contact.copy() if res is not None else None
         n_steps += 1
