@@ -8,7 +8,6 @@ code 2 and a message naming the field, the value and what is allowed.
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Annotated, Any
@@ -18,6 +17,7 @@ from rich.console import Console
 from rich.table import Table
 
 from .config import BHAModel, ModelError, dump_toml, load_model
+from .job import json_safe
 
 app = typer.Typer(
     help="bhadyn — dynamics of a drill string's bottom hole assembly in horizontal wells.",
@@ -52,19 +52,7 @@ def _fail(message: str, code: int = 1) -> typer.Exit:
 
 
 def _json(obj: Any) -> None:
-    sys.stdout.write(json.dumps(_clean(obj), indent=None, allow_nan=False) + "\n")
-
-
-def _clean(obj: Any) -> Any:
-    if isinstance(obj, float):
-        return None if not math.isfinite(obj) else obj
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if hasattr(obj, "item") and callable(obj.item):
-        return _clean(obj.item())
-    return obj
+    sys.stdout.write(json.dumps(json_safe(obj), indent=None, allow_nan=False) + "\n")
 
 
 def _save(fig: Any, path: Path) -> None:

@@ -21,15 +21,16 @@ SUMMARY = "summary.json"
 RESULT = "result.nc"
 
 
-def _json_safe(obj: Any) -> Any:
+def json_safe(obj: Any) -> Any:
+    """Plain JSON values: NaN and infinities become None, NumPy scalars Python numbers."""
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None
     if isinstance(obj, dict):
-        return {k: _json_safe(v) for k, v in obj.items()}
+        return {k: json_safe(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
+        return [json_safe(v) for v in obj]
     if hasattr(obj, "item") and callable(obj.item):
-        return _json_safe(obj.item())
+        return json_safe(obj.item())
     return obj
 
 
@@ -58,7 +59,7 @@ def run_job(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     sol = simulate(model, duration=duration, callback=callback)
-    summary = _json_safe(summarize(sol))
+    summary = json_safe(summarize(sol))
     (out / "model.toml").write_text(dump_toml(model))
     save_result(sol, out / RESULT)
     (out / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
