@@ -1,6 +1,6 @@
 """Convergence and sensitivity tables of the base case (issue 3, "How it is verified").
 
-Runs the laboratory rig at the SPEC §7 base case (100 r/min, WOB 0, μ 0.2) for the start-up
+Runs the laboratory rig at the docs/model.md, reference studies base case (100 r/min, WOB 0, μ 0.2) for the start-up
 ramp plus ``--revolutions`` turns, discards the first half of the record, and prints Markdown
 tables of the peak-to-peak x and y ranges (mm) at 1.0 m and 0.3 m from the bit for
 

@@ -6,7 +6,7 @@ hold the same checks with tolerances). Regenerate docs/verification.md with::
 
     python scripts/verification_table.py > docs/verification.md
 
-Models: a uniform 5 mm × 2 m PMMA rod (the rig's collar, SPEC §2) in free-standing modal
+Models: a uniform 5 mm × 2 m PMMA rod (the rig's collar, docs/model.md, the rig) in free-standing modal
 analysis (``wall=False``, 0 r/min, 40 elements) and the laboratory rig itself
 (``default_model()``, 200 elements, contact stiffness 5e7 N/m²) for the static sag onto the wall.
 """
@@ -138,7 +138,7 @@ def main() -> None:
         "the same checks, with tolerances and the derivations of the closed forms, are in "
         "`tests/test_modal.py`, `tests/test_static.py` and `tests/test_elements.py`.",
         "",
-        f"Modal rows: uniform 5 mm × 2 m PMMA rod (SPEC §2 collar), {N_MODAL} elements, no wall, "
+        f"Modal rows: uniform 5 mm × 2 m PMMA rod (docs/model.md, the rig collar), {N_MODAL} elements, no wall, "
         "0 r/min. Static rows: the laboratory rig (`default_model()`), "
         f"{N_STATIC} elements, contact stiffness {KC:g} N/m²; the penalty wall smears the "
         "touchdown point over the foundation length "

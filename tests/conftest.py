@@ -1,6 +1,8 @@
-"""Shared fixtures: small uniform models and the raw numbers of the laboratory rig (SPEC §2).
+"""Shared fixtures: small uniform models and the raw numbers of the laboratory rig (docs/model.md,
+the rig).
 
-The rig's numbers are written out here by hand from SPEC §2 rather than read back from
+The rig's numbers are written out here by hand from docs/model.md, the rig rather than read back
+from
 :mod:`bhadyn.config`, so that a wrong default cannot agree with itself.
 """
 
@@ -17,7 +19,7 @@ from bhadyn.config import BHAModel, load_model
 #: Standard gravity, m/s² (the value every check assumes).
 GRAVITY = 9.80665
 
-# SPEC §2, by hand: the rod, its material and the tube.
+# docs/model.md, the rig, by hand: the rod, its material and the tube.
 LAB_LENGTH = 2.0  # m
 LAB_OD = 0.005  # m
 LAB_HOLE = 0.008  # m

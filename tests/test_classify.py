@@ -1,4 +1,5 @@
-"""Tests of bhadyn.classify: one synthetic, noisy trajectory of each motion state (SPEC §6).
+"""Tests of bhadyn.classify: one synthetic, noisy trajectory of each motion state (docs/model.md,
+motion states).
 
 The laboratory rig's clearance (1.5 mm) and 100 r/min throughout. Each state must be told
 apart at 200 Hz and 1 kHz sampling and over 10 and 20 revolutions: the criteria are relative
@@ -152,7 +153,8 @@ def test_counter_clockwise_small_circle_is_not_dot_like():
 
 
 def test_reference_table_ranges_classify_as_named():
-    """Trajectories with the SPEC §7 reference ranges get the reference's state names."""
+    """Trajectories with the docs/model.md, reference studies reference ranges get the reference's
+    state names."""
     t = times(1000.0, 10)
     rng = np.random.default_rng(7)
     for x_pp, y_pp in [(0.70e-3, 0.20e-3), (0.49e-3, 0.17e-3)]:  # 1.0 m and 0.3 m from the bit
@@ -177,7 +179,7 @@ def test_reference_table_ranges_classify_as_named():
 
 def test_arc_swing_in_the_lower_left_is_not_an_arc_swing():
     # Friction drives a clockwise string up the right-hand wall; a swing on the left is not the
-    # state of SPEC §6.
+    # state of docs/model.md, motion states.
     t = times(1000.0, 10)
     x, y = arc_swing(t, np.random.default_rng(0), theta0_deg=-60.0)
     result = classify_trajectory(t, x, y, clearance=C, rpm=RPM)

@@ -43,7 +43,7 @@ def test_static_json(runner):
     for key in ("x_m", "y_m", "side_force_N"):
         assert len(out[key]) == n
     assert out["s_m"][0] == 0.0 and out["s_m"][-1] == pytest.approx(LAB_LENGTH, rel=1e-12)
-    # SPEC §3: the rig sags onto the low side, −y; x stays 0 without friction.
+    # docs/model.md, conventions: the rig sags onto the low side, −y; x stays 0 without friction.
     assert min(out["y_m"]) < -1e-3 and max(out["y_m"]) <= 1e-15
     assert all(x == 0.0 for x in out["x_m"])
     assert all(len(iv) == 2 for iv in out["contact_intervals_m"])
@@ -64,7 +64,8 @@ def test_static_table_and_plot(runner, tmp_path):
 
 def test_modes_textbook_first_frequency(runner):
     out = run_json(runner, "modes", "--no-wall", "--set", "boundary.top=pinned", "--json")
-    # Pinned–pinned rod of SPEC §2: f1 = π/(2L²) √(EI/m), EI = 0.0920 N·m², m = 0.02356 kg/m,
+    # Pinned–pinned rod of docs/model.md, the rig: f1 = π/(2L²) √(EI/m), EI = 0.0920 N·m², m =
+    # 0.02356 kg/m,
     # L = 2 m: 0.776 Hz. 1e-4: spin at the default 100 r/min splits it by 1e-5.
     f1 = math.pi / (2 * LAB_LENGTH**2) * math.sqrt(LAB_EI / LAB_MASS_PER_LENGTH)
     assert_allclose(f1, 0.776, atol=5e-4)

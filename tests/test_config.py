@@ -118,7 +118,7 @@ def test_default_model_is_the_lab_rig():
 
 def test_derived_numbers_of_the_lab_rig():
     d = default_model().derived()
-    # By hand from SPEC §2: m = ρπd²/4 = 0.02356 kg/m, EI = Eπd⁴/64 = 0.0920 N·m².
+    # By hand from docs/model.md, the rig: m = ρπd²/4 = 0.02356 kg/m, EI = Eπd⁴/64 = 0.0920 N·m².
     assert_allclose(d["mass_kg"], LAB_MASS_PER_LENGTH * LAB_LENGTH, rtol=1e-12)
     assert_allclose(d["buoyed_weight_N"], LAB_MASS_PER_LENGTH * GRAVITY * LAB_LENGTH, rtol=1e-12)
     assert_allclose(d["lateral_weight_N"], d["buoyed_weight_N"], rtol=1e-12)

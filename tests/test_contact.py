@@ -1,7 +1,9 @@
-"""Wall contact and friction kernel (:func:`bhadyn.contact.wall_contact`), SPEC §3–4.
+"""Wall contact and friction kernel (:func:`bhadyn.contact.wall_contact`), docs/model.md,
+conventions–4.
 
 Kernel invariants: consistent tangents against central finite differences, the Coulomb limit
-of the regularised friction, the sign conventions of SPEC §3 (clockwise spin at the bottom of
+of the regularised friction, the sign conventions of docs/model.md, conventions (clockwise spin at
+the bottom of
 the hole climbs the right-hand wall; the friction moment brakes the spin), no force out of
 contact, and a normal force that never pulls.
 """
@@ -14,7 +16,7 @@ from numpy.testing import assert_allclose
 
 from bhadyn.contact import wall_contact
 
-CLEARANCE = 1.5e-3  # m, the lab rig's radial clearance (SPEC §2)
+CLEARANCE = 1.5e-3  # m, the lab rig's radial clearance (docs/model.md, the rig)
 RADIUS = 2.5e-3  # m, the rod's contact radius
 K = 5e4 * 0.02  # N/m: 5e4 N/m² over a 20 mm tributary length
 CD = 5.0 * 0.02  # N·s/m
@@ -151,7 +153,8 @@ def test_regularised_friction_is_linear_through_zero_slip() -> None:
 
 
 def test_clockwise_spin_at_bottom_climbs_the_right_wall() -> None:
-    # SPEC §3: seen from the surface, x right, y up; clockwise spin is ω_z < 0. Resting at
+    # docs/model.md, conventions: seen from the surface, x right, y up; clockwise spin is ω_z < 0.
+    # Resting at
     # the bottom of the hole, the rolling contact point is dragged to the left by the wall, so
     # the wall's friction on the string points +x: the string climbs the right-hand wall.
     q = np.array([[0.0, -(CLEARANCE + 2e-5), 0.0, 0.0]])

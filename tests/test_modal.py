@@ -266,7 +266,8 @@ def test_mesh_convergence_order_of_the_first_frequency():
 
 
 def _orbit_sense(res, mode) -> float:
-    """Im(a b̄) of the mid-node x, y amplitudes: > 0 counter-clockwise in the SPEC §3 view."""
+    """Im(a b̄) of the mid-node x, y amplitudes: > 0 counter-clockwise in the docs/model.md,
+    conventions view."""
     system = res.system
     full = np.zeros(system.n_dof, dtype=complex)
     full[system.free] = mode.shape
@@ -298,7 +299,8 @@ def test_gyroscopic_whirl_split_of_a_stubby_shaft():
         # The split is 2 % (10000 r/min) and 6 % (30000 r/min); FE error ~1e-7.
         assert_allclose(modes["forward"].frequency_hz, fw, rtol=1e-5)
         assert_allclose(modes["backward"].frequency_hz, bw, rtol=1e-5)
-        # Forward = clockwise from the surface, as the string turns (SPEC §3, §5).
+        # Forward = clockwise from the surface, as the string turns (docs/model.md, conventions,
+        # §5).
         assert _orbit_sense(res, modes["forward"]) < 0
         assert _orbit_sense(res, modes["backward"]) > 0
     f_fw = [max(m.frequency_hz for m in res.at(r)) for r in rpms]

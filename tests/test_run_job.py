@@ -66,7 +66,8 @@ def test_result_reloads_with_model_and_version(job):
 
 
 def test_simulated_states_match_the_study_where_it_is_clear(job):
-    # SPEC §6: the middle of the collar rides the wall in the lower right (arc swing), next to
+    # docs/model.md, motion states: the middle of the collar rides the wall in the lower right (arc
+    # swing), next to
     # the pinned bit the centre makes a small clockwise loop (dot-like circular motion).
     _, _, summary = job
     by_s = {p["s_m"]: p for p in summary["positions"]}

@@ -1,6 +1,7 @@
-"""Similarity rules and dimensional analysis for the rig / field pair (SPEC §2, §7, §8).
+"""Similarity rules and dimensional analysis for the rig / field pair (docs/model.md, the rig, §7,
+§8).
 
-Hand-derived numbers are computed here from the raw SPEC §2 values (5 mm, 2 m, 3 GPa,
+Hand-derived numbers are computed here from the raw docs/model.md, the rig values (5 mm, 2 m, 3 GPa,
 1200 kg/m³; 215.9 mm, 347.6 mm, 86 m, 210 GPa, 7850 kg/m³), not through the module, so that a
 wrong formula in :mod:`bhadyn.similarity` cannot agree with itself.
 """
@@ -28,7 +29,7 @@ from bhadyn.similarity import (
 FIELD_FILE = Path(__file__).resolve().parents[1] / "examples" / "field_prototype.toml"
 G = 9.80665  # standard gravity, m/s²
 
-# SPEC §2, by hand
+# docs/model.md, the rig, by hand
 L_M, D_M, HOLE_M, E_M, RHO_M = 2.0, 0.005, 0.008, 3e9, 1200.0
 L_P, D_P, HOLE_P, E_P, RHO_P = 86.0, 0.2159, 0.3476, 210e9, 7850.0
 C_M, C_P = (HOLE_M - D_M) / 2, (HOLE_P - D_P) / 2

@@ -18,12 +18,14 @@ B = w a² / (12 EI); v(a) = w a⁴ / (72 EI) = c, so
 
     a = (72 EI c / w)^{1/4},   reaction R = 2 w a / 3,   clamp moment M = EI v''(0) = w a² / 6.
 
-For the rig (SPEC §2: EI = 0.0920 N·m², w = 0.2311 N/m, c = 1.5 mm): a = 0.346 m at the pinned
+For the rig (docs/model.md, the rig: EI = 0.0920 N·m², w = 0.2311 N/m, c = 1.5 mm): a = 0.346 m at
+the pinned
 bit and 0.455 m at the clamped top, both much shorter than the 2 m string, so the two ends do not
 interact. The rig's bit is a 10 mm piece with the rod's OD (its gauge only sets its clearance
 to zero), so the beam is uniform.
 
-Signs (SPEC §3, view from the surface, y up): the beam is pushed down by gravity, so the
+Signs (docs/model.md, conventions, view from the surface, y up): the beam is pushed down by
+gravity, so the
 supports push up, +y. At the top clamp (z = L, the beam running toward −z) the moment of the
 net load about the clamp, −w a²/2 + (wa/3) a about +x, is balanced by +w a²/6 about +x.
 
@@ -121,7 +123,8 @@ def test_result_invariant_to_contact_stiffness_once_stiff(stiff, stiffer):
 
 
 def test_sign_convention_of_the_sag(stiff):
-    """SPEC §3: in a horizontal well gravity pulls toward −y; x stays 0 without friction."""
+    """docs/model.md, conventions: in a horizontal well gravity pulls toward −y; x stays 0 without
+    friction."""
     assert np.all(stiff.y <= 1e-15)
     assert stiff.y.min() < -0.99 * C
     assert np.all(stiff.x == 0.0)
@@ -188,7 +191,7 @@ def _wall_start(model):
 # but far below the load at which a string lying on the low side of a horizontal hole buckles
 # (Dawson & Paslay 1984: 2 √(EI w / c) = 7.5 N for the rig). The wall holds it: the static
 # state exists, and solve_static finds it from a start on the wall.
-WOB_ABOVE_EULER = 0.69  # N, the largest WOB of the SPEC §7 study
+WOB_ABOVE_EULER = 0.69  # N, the largest WOB of the docs/model.md, reference studies study
 
 
 def test_wob_above_the_free_euler_load_from_a_start_on_the_wall():

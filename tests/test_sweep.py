@@ -94,7 +94,7 @@ def serial_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Any]:
 def test_builtin_studies_are_those_of_spec_section_7() -> None:
     studies = {s.name: s for s in load_study("all")}
     assert list(studies) == ["positions", "rpm", "wob", "friction"]
-    # SPEC §7, typed by hand.
+    # docs/model.md, reference studies, typed by hand.
     assert studies["rpm"].axes == (("operation.rpm", (100, 300, 500, 700)),)
     assert studies["wob"].axes == (("operation.wob", (0.0, 0.23, 0.46, 0.69)),)
     assert studies["friction"].axes == (("wellbore.friction", (0.1, 0.2, 0.3, 0.4)),)
@@ -386,7 +386,7 @@ def test_position_reference_rows_pair_by_position() -> None:
         {"s_m": 0.05, "x_range_mm": 0.1, "y_range_mm": 0.1, "state": "irregular"},
     ]
     ref = {r["s_m"]: r for r in sweep.position_reference_rows(rows)}
-    # SPEC §7's table, by hand.
+    # docs/model.md, reference studies table, by hand.
     assert {s: (r["x_ref_mm"], r["y_ref_mm"], r["state_ref"]) for s, r in ref.items()} == {
         1.0: (0.70, 0.20, "circular arc swing"),
         0.3: (0.49, 0.17, "circular arc swing"),

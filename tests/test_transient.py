@@ -7,13 +7,15 @@ What is checked, and against what (STYLE §7):
 - analytic/independent solutions: the free-vibration frequency of the transient equals the
   modal analysis; a damped run without rotation settles on the static solution; a slowly
   turning string on the wall climbs to the Coulomb friction angle atan(μ) on the right-hand
-  side (SPEC §3); the unbalance response of a contact-free string below resonance equals the
+  side (docs/model.md, conventions); the unbalance response of a contact-free string below
+  resonance equals the
   linear steady forced response, solved here independently in the frequency domain;
 - convergence: the declared order 2 of Newmark against the exact solution of the linear
   system (matrix exponential); time-step and mesh convergence of the base case's x range;
 - cost bounds: Newton iterations per step and rejected steps of the base case.
 
-The models are the built-in laboratory rig (SPEC §2) with dotted overrides on coarse meshes
+The models are the built-in laboratory rig (docs/model.md, the rig) with dotted overrides on coarse
+meshes
 (20–40 elements) so that the default suite runs in about a minute on two cores; the finer
 versions are marked ``slow``.
 """
@@ -220,7 +222,7 @@ def test_slow_rotation_climbs_to_friction_angle_on_right_wall(mu: float) -> None
     assert sol.status is Status.SUCCESS
     node = int(np.argmin(np.abs(sol.s - 1.0)))
     assert np.all(sol.contact_force[sol.t > 1.5, node] > 0), "1.0 m must ride the wall"
-    # clockwise rotation climbs the right-hand wall (SPEC §3): x > 0
+    # clockwise rotation climbs the right-hand wall (docs/model.md, conventions): x > 0
     assert x_mean > 0
     assert abs(angle - math.degrees(math.atan(mu))) < 1.0
 
@@ -356,7 +358,8 @@ def test_newmark_is_second_order_on_linear_damped_string() -> None:
 
 def base_case_ranges(*overrides: str, revolutions: float = 3.0) -> tuple[dict, dict]:
     """x and y ranges (mm, peak-to-peak after discarding the first half of the record) at
-    1.0 m and 0.3 m of the SPEC §7 base case (100 r/min, WOB 0, μ 0.2), and the run's stats.
+    1.0 m and 0.3 m of the docs/model.md, reference studies base case (100 r/min, WOB 0, μ 0.2),
+    and the run's stats.
     The run lasts the start-up ramp plus ``revolutions`` turns."""
     model = load_model(None, list(overrides))
     duration = model.operation.ramp_time + revolutions * 60.0 / model.operation.rpm
@@ -377,7 +380,8 @@ def test_base_case_time_step_and_mesh_convergence_coarse() -> None:
     fine_h, _ = base_case_ranges("numerics.elements=40", "solver.dt=2e-3")
     fine_dt, _ = base_case_ranges("numerics.elements=20", "solver.dt=1e-3")
     x0 = coarse[1.0][0]
-    assert 0.4 < x0 < 1.2  # a swing of the size SPEC §7 reports (0.70 mm), not a blow-up
+    # a swing of the size the published study reports (0.70 mm), not a blow-up
+    assert 0.4 < x0 < 1.2
     # Stated bound: halving dt or the element length changes x_range at 1.0 m by less than
     # 0.01 mm (1.4 % of 0.70 mm; observed 1e-3 mm for dt, 3e-4 mm for the mesh).
     assert abs(fine_h[1.0][0] - x0) < 0.01

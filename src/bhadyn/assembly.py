@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from .config import GRAVITY, BHAModel
 from .elements import distributed_load_vectors, element_matrices, shear_coefficient
+from .imperfections import bow_load, eccentricity_profile, node_masses
 from .mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ, Mesh, build_mesh
 
 FloatArray = NDArray[np.float64]
@@ -135,6 +136,28 @@ class System:
     contact: ContactNodes
     wall: bool = True
     lateral_mass_per_length: FloatArray = field(default_factory=lambda: np.zeros(0))
+    #: Equivalent load of the bow in the sections' frame at t = 0, (n_node, 4) on
+    #: [ux, uy, θx, θy], N and N·m (zeros for a straight string).
+    bow_load: FloatArray = field(default_factory=lambda: np.zeros((0, 4)))
+    #: Mass × eccentricity of each node, kg·m, and the angle of the offset at t = 0, rad.
+    mass_eccentricity: FloatArray = field(default_factory=lambda: np.zeros(0))
+    eccentricity_phase: FloatArray = field(default_factory=lambda: np.zeros(0))
+    #: K J: the elastic stiffness acting on the lateral pairs turned by 90° (J (x, y) =
+    #: (−y, x) on translations and rotations); −β Ω K J is the internal damping's
+    #: circulatory term in fixed axes.
+    K_turned: sp.csr_matrix | None = None
+
+    def bow_force(self, psi: float = 0.0) -> FloatArray:
+        """Global load vector of the bow with every section turned by ψ (rad), N and N·m."""
+        from .imperfections import rotate_pairs
+
+        out = np.zeros(self.n_dof)
+        if self.bow_load.size:
+            f = rotate_pairs(self.bow_load, np.full(self.mesh.n_node, psi))
+            base = DOF_PER_NODE * np.arange(self.mesh.n_node)
+            for k, d in enumerate((UX, UY, TX, TY)):
+                out[base + d] = f[:, k]
+        return out
 
     @property
     def n_dof(self) -> int:
@@ -187,6 +210,15 @@ def build_system(model: BHAModel, *, wall: bool = True, mesh: Mesh | None = None
     K_g = scatter(em.geometric * N[:, None, None], n_dof)
     G = scatter(em.gyroscopic, n_dof)
     K = (K_el + K_g).tocsr()
+    # mass eccentricity: m e per node and the added polar inertia m e² on θz
+    m_node = node_masses(mesh)
+    ecc = model.eccentricity
+    me = m_node * eccentricity_profile(ecc, mesh.s, float(mesh.s[-1]))
+    if np.any(me):
+        e_node = eccentricity_profile(ecc, mesh.s, float(mesh.s[-1]))
+        tz = DOF_PER_NODE * np.arange(mesh.n_node) + TZ
+        M = (M + sp.csr_matrix((me * e_node, (tz, tz)), shape=(n_dof, n_dof))).tocsr()
+    K_turned = (K_el @ _turn_matrix(n_dof)).tocsr()
     C = (model.damping.alpha * M + model.damping.beta * K_el).tocsr()
 
     inc = model.wellbore.inclination
@@ -231,4 +263,18 @@ def build_system(model: BHAModel, *, wall: bool = True, mesh: Mesh | None = None
         contact=contact,
         wall=wall,
         lateral_mass_per_length=mesh.mass_per_length + added,
+        bow_load=bow_load(model, mesh),
+        mass_eccentricity=me,
+        eccentricity_phase=ecc.phase + ecc.twist * mesh.s,
+        K_turned=K_turned,
     )
+
+
+def _turn_matrix(n_dof: int) -> sp.csr_matrix:
+    """J: (x, y) → (−y, x) on each node's translation and rotation pairs (uz, θz → 0)."""
+    n_node = n_dof // DOF_PER_NODE
+    base = DOF_PER_NODE * np.arange(n_node)
+    rows = np.concatenate([base + UX, base + UY, base + TX, base + TY])
+    cols = np.concatenate([base + UY, base + UX, base + TY, base + TX])
+    vals = np.concatenate([-np.ones(n_node), np.ones(n_node), -np.ones(n_node), np.ones(n_node)])
+    return sp.csr_matrix((vals, (rows, cols)), shape=(n_dof, n_dof))

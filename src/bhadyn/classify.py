@@ -1,6 +1,7 @@
 """Quantitative classification of the lateral motion state of a BHA cross-section.
 
-SPEC §6 names the states by the shape of the centre's trajectory; here each state is a list of
+docs/model.md, motion states names the states by the shape of the centre's trajectory; here each
+state is a list of
 stated criteria on the measures of :mod:`bhadyn.metrics`, and the states are tried in a fixed
 order, the first whose criteria all hold winning:
 
@@ -49,7 +50,8 @@ __all__ = [
 
 
 class MotionState(StrEnum):
-    """Lateral motion states of a BHA cross-section (SPEC §6); the value is the printed name.
+    """Lateral motion states of a BHA cross-section (docs/model.md, motion states); the value is
+    the printed name.
 
     A :class:`enum.StrEnum`, i.e. a ``str`` and an ``Enum`` at once (the ``(str, Enum)`` mix-in
     that ruff's UP042 retires): ``MotionState.FORWARD_WHIRL == "forward whirl"``.

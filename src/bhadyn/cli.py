@@ -1,8 +1,9 @@
 """The ``bhadyn`` command line: parse, load, call public functions, write files, exit codes.
 
-No physics lives here. Every command takes an optional model file (default: the built-in
-laboratory rig of SPEC §2) and ``--set dotted.path=value`` overrides; bad input exits with
-code 2 and a message naming the field, the value and what is allowed.
+No physics lives here. Every command takes an optional model file or built-in model name
+(default: ``li2020-model``, the calibrated laboratory rig of Li et al. 2020, docs/model.md)
+and ``--set dotted.path=value`` overrides; bad input exits with code 2 and a message naming the
+field, the value and what is allowed.
 """
 
 from __future__ import annotations
@@ -29,7 +30,11 @@ console = Console()
 err_console = Console(stderr=True)
 
 ModelArg = Annotated[
-    Path | None, typer.Argument(help="Model TOML file (default: the built-in laboratory rig).")
+    Path | None,
+    typer.Argument(
+        help="Model TOML file, or a built-in model: li2020-model (the default), li2020-rig, "
+        "lab-rig, field-prototype."
+    ),
 ]
 SetOpt = Annotated[
     list[str] | None,
@@ -232,6 +237,22 @@ def run(
         sets.append(f"solver.revolutions={revolutions}")
     m = _load(model, sets)
     t_end = duration if duration is not None else duration_of(m)
+    # An error before the run rather than a steady window without metrics after it.
+    from .summary import minimum_duration, steady_window_problem
+
+    problem = steady_window_problem(m, t_end)
+    if problem is not None:
+        more = (
+            f" (or --revolutions ≥ {m.solver.transient_revolutions + 1:g})"
+            if m.operation.rpm > 0
+            else ""
+        )
+        raise _fail(
+            f"a run of {t_end:.4g} s is too short: {problem}. Ask for --duration ≥ "
+            f"{minimum_duration(m):.4g} s{more}, or discard less with --set "
+            "solver.transient_revolutions=N (or a shorter operation.ramp_time).",
+            2,
+        )
     with _progress_bar(quiet or as_json) as bar:
         task = bar.add_task("simulating", total=t_end, sim=f"0/{t_end:.3g} s")
 
@@ -246,13 +267,16 @@ def run(
             title=f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, "
             f"μ {m.wellbore.friction:g}"
         )
-        for col in ("s m", "X mm", "Y mm", "x̄ mm", "ȳ mm", "contact", "whirl", "state"):
+        cols = ("s m", "X mm", "Y mm", "x̄ mm", "ȳ mm", "contact", "whirl", "state")
+        for col in (*cols, "X whole", "Y whole"):
             table.add_column(col, justify="right")
+
+        def num(value: Any, fmt: str = ".3f") -> str:
+            return "—" if value is None else format(value, fmt)
+
         for p in summary["positions"]:
-            if "x_range_mm" not in p:
-                table.add_row(f"{p['s_m']:g}", *["—"] * 7)
-                continue
-            w = p["whirl"]
+            whole = p.get("whole_run") or {}
+            w = p.get("whirl") or {}
             whirl = (
                 f"{w['frequency_hz']:.3g} Hz {w['direction']}"
                 if w.get("frequency_hz") is not None
@@ -260,15 +284,26 @@ def run(
             )
             table.add_row(
                 f"{p['s_m']:g}",
-                f"{p['x_range_mm']:.3f}",
-                f"{p['y_range_mm']:.3f}",
-                f"{p['x_mean_mm']:.3f}",
-                f"{p['y_mean_mm']:.3f}",
-                f"{p['contact_fraction']:.2f}",
+                num(p.get("x_range_mm")),
+                num(p.get("y_range_mm")),
+                num(p.get("x_mean_mm")),
+                num(p.get("y_mean_mm")),
+                num(p.get("contact_fraction"), ".2f"),
                 whirl,
-                p.get("state", ""),
+                p.get("state") or "—",
+                num(whole.get("x_range_mm")),
+                num(whole.get("y_range_mm")),
             )
         console.print(table)
+        st = summary["window"]["steady"]
+        console.print(
+            f"steady window t = {st['start_s']:.4g} to {st['end_s']:.4g} s (ramp "
+            f"{st['ramp_time_s']:g} s + {st['transient_revolutions']:g} revolutions discarded); "
+            f"'whole': from rest, t = 0 to {summary['window']['whole_run']['end_s']:.4g} s",
+            highlight=False,
+        )
+        if st.get("note"):
+            err_console.print(f"[bold yellow]warning:[/] {st['note']}", highlight=False)
         console.print(
             f"{summary['steps']} steps, {summary['newton_iterations']} Newton iterations, "
             f"{summary['simulated_time_s']:.3g} s simulated in {summary['wall_time_s']:.3g} s; "
@@ -373,13 +408,14 @@ def scale(
     ] = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Similarity between a laboratory model and a field prototype: ratios, the SPEC §7
-    table's field column, and the dimensionless groups kept or distorted."""
+    """Similarity between a laboratory model and a field prototype: ratios, the field column
+    of the published study table (Li et al. 2020), and the dimensionless groups kept or
+    distorted."""
     from .similarity import render_text, similarity_report
 
     lab_model = _load(lab, [])
     if field is None:
-        default = Path(__file__).parent / "data" / "field_prototype.toml"
+        default = Path(__file__).parent / "data" / "models" / "field-prototype.toml"
         field = default
     field_model = _load(field, [])
     report = similarity_report(lab_model, field_model)
@@ -423,7 +459,8 @@ def study(
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
 ) -> None:
     """Parameter study: the cases of a grid in parallel (or on a Dask cluster), resumable,
-    with summary.csv and figures per study; `positions` is set beside SPEC §7's reference."""
+    with summary.csv and figures per study; `positions` is set beside the published reference
+    table (Li et al., Energies 2020)."""
     from .sweep import (
         StudyError,
         StudyEvent,
@@ -495,7 +532,7 @@ def study(
                 )
             console.print(table)
             if not st.axes:
-                ref = Table(title="beside the reference (SPEC §7; Li et al., Energies 2020)")
+                ref = Table(title="beside the reference (Li et al., Energies 2020)")
                 for col in ("s m", "X mm", "X ref", "Y mm", "Y ref", "state", "state named"):
                     ref.add_column(col, justify="right")
                 for r in position_reference_rows(res.rows):
@@ -521,6 +558,109 @@ def study(
         err_console.print(f"[bold red]case {sname}/{c.case.id} failed:[/] {why}", highlight=False)
     if failed:
         raise typer.Exit(1)
+
+
+@app.command()
+def calibrate(
+    target: Annotated[
+        str,
+        typer.Argument(
+            help="Target table: a TOML or CSV file, or a built-in table (li2020-model: the "
+            "study's numerical position table; li2020-rig: the rig's measured one)."
+        ),
+    ],
+    fit: Annotated[
+        list[str],
+        typer.Option(
+            "--fit",
+            help="A fitted parameter and its bounds, PATH=LO:HI (units allowed: "
+            "'bows.0.amplitude=0:1.5 mm'). Repeatable.",
+        ),
+    ],
+    model: Annotated[
+        Path | None,
+        typer.Option("--model", help="Base model (default: the target's base, else lab-rig)."),
+    ] = None,
+    set_: SetOpt = None,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", min=1, help="Local processes (default: all cores; 1: serial)."),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", help="Run the cases on a Dask cluster: tcp://HOST:PORT."),
+    ] = None,
+    max_iterations: Annotated[
+        int, typer.Option("--max-iterations", min=1, help="Bound on the least-squares steps.")
+    ] = 12,
+    out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("bhadyn-calibration"),
+    as_json: JsonOpt = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress output.")] = False,
+) -> None:
+    """Fit model parameters to a table of measured lateral displacements (bounded least
+    squares over relative errors); write the calibrated model.toml, residuals.csv,
+    calibration.json (values, standard errors) and calibration.png into --out. Resumable:
+    the cases are cached in --out/cases."""
+    from .calibrate import CalibrationError
+    from .calibrate import calibrate as run_calibration
+    from .sweep import StudyError, StudyEvent
+
+    def progress(ev: StudyEvent) -> None:
+        if quiet or as_json:
+            return
+        if ev.kind == "planned" and ev.total:
+            err_console.print(f"batch of {ev.total} case(s)", highlight=False)
+
+    try:
+        res = run_calibration(
+            target,
+            fit,
+            out,
+            model=model,
+            overrides=set_ or [],
+            workers=workers,
+            scheduler=scheduler,
+            max_iterations=max_iterations,
+            callback=progress,
+        )
+    except (CalibrationError, StudyError, ModelError) as exc:
+        raise _fail(str(exc), 2) from None
+    if as_json:
+        _json(res.to_dict())
+        return
+    table = Table(title=f"calibrated on {res.target.name}")
+    for col in ("parameter", "value (SI)", "std error", "bounds"):
+        table.add_column(col, justify="right")
+    for p in res.parameters:
+        sd = res.std_errors.get(p.path)
+        table.add_row(
+            p.path,
+            f"{res.values[p.path]:.5g}",
+            "—" if sd is None else f"{sd:.2g}",
+            f"{p.low:g} … {p.high:g}",
+        )
+    console.print(table)
+    rt = Table(title="residuals (fitted window)")
+    for col in ("s m", "X mm", "X target", "Y mm", "Y target", "state", "state target"):
+        rt.add_column(col, justify="right")
+    for r in res.rows:
+        w = r["window_fitted"]
+        rt.add_row(
+            f"{r['position_m']:g}",
+            f"{r[f'x_{w}_mm']:.3f}",
+            f"{r['x_target_mm']:.2f}",
+            f"{r[f'y_{w}_mm']:.3f}",
+            f"{r['y_target_mm']:.2f}",
+            str(r[f"state_{w}"]),
+            str(r["state_target"] or "—"),
+        )
+    console.print(rt)
+    console.print(
+        "mean |relative error|: "
+        + ", ".join(f"{w} window {100 * v:.1f} %" for w, v in res.mean_abs_relative_error.items())
+        + f"; {res.evaluations} case runs; files in {out}/",
+        highlight=False,
+    )
 
 
 def main() -> None:  # pragma: no cover

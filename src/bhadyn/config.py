@@ -34,6 +34,7 @@ __all__ = [
     "BHA",
     "BHAModel",
     "Boundary",
+    "Bow",
     "Damping",
     "Eccentricity",
     "Fluid",
@@ -198,16 +199,59 @@ class Operation(_Frozen):
 class Eccentricity(_Frozen):
     """Mass eccentricity e (m) of the sections, phase (rad) at the bit, twist (rad/m).
 
-    ``shape = "uniform"`` gives e everywhere; ``"half_sine"`` gives e·sin(π s / L), a bow.
+    ``shape = "uniform"`` gives e everywhere; ``"half_sine"`` gives e·sin(π s / L). The mass
+    centre of a section sits e from its geometric centre, at the angle ψ0 + twist·s in the
+    section, and turns with it. Physically e is well inside the section: the model rejects
+    e ≥ the outer radius. No eccentricity by default.
     """
 
-    # Default calibrated on the laboratory rig: it reproduces the study's X range at 1.0 m
-    # from the bit (SPEC §7) — it stands for the rig rod's bow as much as for a true mass
-    # offset. See docs/calibration.md.
-    magnitude: Length = Field(default=0.02, ge=0.0, description="m")
+    magnitude: Length = Field(default=0.0, ge=0.0, description="m")
     phase: Angle = Field(default=0.0, description="rad")
     twist: AnglePerLength = Field(default=0.0, description="rad/m")
     shape: Literal["uniform", "half_sine"] = "uniform"
+
+
+class Bow(_Frozen):
+    """Initial bend of the collar: its stress-free centreline, turning with the string (m, rad).
+
+    The elastic force acts on the displacement from the bowed shape, K·(q − q₀(ψ)); q₀ turns
+    with each section's rotation angle ψ. Shapes (offsets are in the direction ``phase``,
+    measured in the section from +x at t = 0, counterclockwise seen from the surface):
+
+    - ``"none"``: a straight collar (the default);
+    - ``"half_sine"``: offset ``amplitude``·sin(π (s − start)/(end − start)) on
+      [start, end], straight and on the axis line outside;
+    - ``"bend"``: a local bend (a bent sub) of ``angle`` at ``position`` from the bit, the
+      collar straight on both sides;
+    - ``"profile"``: a measured table of rows (s, offset, phase), interpolated by a natural
+      cubic spline between its first and last rows; straight (continuing the end tangents)
+      outside them.
+    """
+
+    shape: Literal["none", "half_sine", "bend", "profile"] = "none"
+    amplitude: Length = Field(default=0.0, ge=0.0, description="half-sine peak offset, m")
+    start: Length = Field(default=0.0, ge=0.0, description="half-sine start, m from the bit")
+    end: Length | None = Field(default=None, gt=0.0, description="half-sine end, m from bit")
+    position: Length = Field(default=0.0, ge=0.0, description="bend position, m from the bit")
+    angle: Angle = Field(default=0.0, ge=0.0, le=0.5, description="bend angle, rad")
+    phase: Angle = Field(default=0.0, description="direction of the offset at t = 0, rad")
+    profile: tuple[tuple[Length, Length, Angle], ...] = Field(
+        default=(), description="rows of (s m, offset m, phase rad)"
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> Bow:
+        if self.end is not None and self.end <= self.start:
+            raise ValueError(
+                f"bow.end {self.end} m must be above bow.start {self.start} m"
+            )
+        if self.shape == "profile":
+            if len(self.profile) < 2:
+                raise ValueError("bow.profile needs at least two rows (s, offset, phase)")
+            ss = [row[0] for row in self.profile]
+            if any(b <= a for a, b in zip(ss, ss[1:], strict=False)):
+                raise ValueError("bow.profile: s must increase strictly from row to row")
+        return self
 
 
 class Boundary(_Frozen):
@@ -223,6 +267,9 @@ class Damping(_Frozen):
 
     alpha: Frequency = Field(default=0.5, ge=0.0, description="1/s")
     beta: Time = Field(default=1e-4, ge=0.0, description="s")
+    #: βK acts in the frame that turns with the string (material damping): in fixed axes it
+    #: adds the circulatory stiffness −βΩ K J on the lateral pairs (J: a 90° turn).
+    internal: bool = True
 
 
 class Numerics(_Frozen):
@@ -274,6 +321,9 @@ class BHAModel(_Frozen):
     fluid: Fluid = Fluid()
     operation: Operation = Operation()
     eccentricity: Eccentricity = Eccentricity()
+    bows: tuple[Bow, ...] = Field(
+        default=(), description="initial bends of the collar; their shapes add up"
+    )
     boundary: Boundary = Boundary()
     damping: Damping = Damping()
     numerics: Numerics = Numerics()
@@ -301,6 +351,11 @@ class BHAModel(_Frozen):
                     f"numerics.measuring_positions.{j}: {pos} m is outside the string; "
                     f"allowed: 0 to {total} m from the bit"
                 )
+        from .imperfections import chord_fit_problems
+
+        problems = chord_fit_problems(self)
+        if problems:
+            raise ValueError("; ".join(problems))
         return self
 
     # ----- derived numbers -------------------------------------------------------------
@@ -427,7 +482,8 @@ def _from_validation_error(err: ValidationError) -> ModelError:
 
 
 def _lab_rig_dict() -> dict[str, Any]:
-    """The laboratory rig of SPEC §2 (Li et al., Energies 2020, 13, 925)."""
+    """The laboratory rig of Li et al. (Energies 2020, 13, 925), straight and without
+    imperfections: the geometry and materials the study states (docs/model.md)."""
     return {
         "name": "lab_rig",
         "bha": {
@@ -463,13 +519,14 @@ def model_from_dict(data: Mapping[str, Any]) -> BHAModel:
 
 
 def default_model() -> BHAModel:
-    """The built-in laboratory rig (SPEC §2).
+    """The default model: the laboratory rig of Li et al. (2020), calibrated
+    (:data:`DEFAULT_MODEL`).
 
     >>> m = default_model()
     >>> round(m.length, 3), m.wellbore.diameter
     (2.0, 0.008)
     """
-    return model_from_dict(_lab_rig_dict())
+    return model_from_dict(raw_model(None))
 
 
 def parse_override(text: str) -> tuple[str, Any]:
@@ -501,15 +558,22 @@ def apply_overrides(data: Mapping[str, Any], overrides: Mapping[str, Any]) -> di
         node: Any = out
         for depth, key in enumerate(parts[:-1]):
             if isinstance(node, list):
+                if key.isdigit() and int(key) == len(node):
+                    node.append({})  # one past the end appends a new table
                 idx = _index(node, key, parts[: depth + 1])
+                if node[idx] is None:
+                    node[idx] = {}
                 node = node[idx]
             else:
                 if key not in node or node[key] is None:
-                    node[key] = {}
+                    node[key] = [] if parts[depth + 1].isdigit() else {}
                 node = node[key]
         last = parts[-1]
         if isinstance(node, list):
-            node[_index(node, last, parts)] = value
+            if last.isdigit() and int(last) == len(node):
+                node.append(value)  # one past the end appends
+            else:
+                node[_index(node, last, parts)] = value
         elif isinstance(node, dict):
             node[last] = value
         else:
@@ -529,17 +593,57 @@ def _index(seq: list[Any], key: str, parts: list[str]) -> int:
     return idx
 
 
-def raw_model(source: str | Path | Mapping[str, Any] | BHAModel | None = None) -> dict[str, Any]:
-    """The raw mapping behind a model source (file path, mapping, model, or None = lab rig)."""
-    if source is None:
+#: Folder of the built-in model files.
+MODEL_DIR = Path(__file__).parent / "data" / "models"
+
+#: The built-in models, accepted wherever a model file is (``bhadyn run li2020-rig``):
+#: name → file in ``bhadyn/data/models`` (None: the straight laboratory rig, made in code).
+BUILTIN_MODELS: dict[str, str | None] = {
+    "lab-rig": None,
+    "li2020-model": "li2020-model.toml",
+    "li2020-rig": "li2020-rig.toml",
+    "field-prototype": "field-prototype.toml",
+}
+
+#: The model that ``bhadyn run`` runs with no argument.
+DEFAULT_MODEL = "li2020-model"
+
+
+def builtin_model_dict(name: str) -> dict[str, Any]:
+    """The raw mapping of a built-in model (see :data:`BUILTIN_MODELS`)."""
+    if name not in BUILTIN_MODELS:
+        raise ModelError(
+            [("model", name, f"unknown built-in model; built-in: {', '.join(BUILTIN_MODELS)}")]
+        )
+    file = BUILTIN_MODELS[name]
+    if file is None or not (MODEL_DIR / file).is_file():
         return _lab_rig_dict()
+    with (MODEL_DIR / file).open("rb") as fh:
+        return tomllib.load(fh)
+
+
+def raw_model(source: str | Path | Mapping[str, Any] | BHAModel | None = None) -> dict[str, Any]:
+    """The raw mapping behind a model source: a file path, a built-in model's name, a mapping,
+    a model, or None (the default model, :data:`DEFAULT_MODEL`)."""
+    if source is None:
+        return builtin_model_dict(DEFAULT_MODEL)
     if isinstance(source, BHAModel):
         return source.model_dump(mode="python")
     if isinstance(source, Mapping):
         return dict(source)
     path = Path(source)
+    if not path.exists() and str(source) in BUILTIN_MODELS:
+        return builtin_model_dict(str(source))
     if not path.exists():
-        raise ModelError([("model", str(path), "file not found")])
+        raise ModelError(
+            [
+                (
+                    "model",
+                    str(path),
+                    f"file not found (nor a built-in model: {', '.join(BUILTIN_MODELS)})",
+                )
+            ]
+        )
     try:
         with path.open("rb") as fh:
             return tomllib.load(fh)

@@ -3,7 +3,7 @@ r"""Wellbore-wall contact and friction at the nodes: forces and consistent tange
 Each node that may touch the wall carries, on its DOFs ``[ux, uy, uz, θz]``, the force of the
 wall on the string. With the lateral displacement :math:`u = (u_x, u_y)`, :math:`r = |u|`,
 the outward normal :math:`n = u/r`, the tangent :math:`t = e_z \times n = (-n_y, n_x)` and
-the gap (positive = penetration, SPEC §4) :math:`\delta = r - c`:
+the gap (positive = penetration, docs/theory.md) :math:`\delta = r - c`:
 
 .. math::
 
@@ -19,7 +19,7 @@ tributary length (so results do not depend on the mesh), ``R`` the contact radiu
 regularised so that the force grows linearly through zero slip over the velocity scale
 :math:`v_\varepsilon` (``wellbore.friction_velocity``); for :math:`|v| \gg v_\varepsilon`
 it is :math:`\mu F_n` opposing the slip of the contact point. The friction moment about the
-section axis is :math:`R F_t` (SPEC's ½·F_τ·d). The small bending moment of the axial
+section axis is :math:`R F_t` (the study's ½·F_τ·d). The small bending moment of the axial
 friction force about the section centre is neglected.
 
 All values SI. Arrays have shape (n,) over the contact nodes; tangents (n, 4, 4) over the local

@@ -41,6 +41,7 @@ def run_job(
     duration: float | None = None,
     callback: Callable[[float, float, int], bool | None] | None = None,
     figures: bool = True,
+    result: bool = True,
 ) -> dict[str, Any]:
     """Simulate ``model`` and write the run's files into ``out_dir``; return the summary.
 
@@ -51,6 +52,7 @@ def run_job(
     duration : simulated time, s (default: from ``model.solver``)
     callback : progress callback of :func:`bhadyn.simulate.simulate`
     figures : also write the two figures
+    result : also write result.nc (False: only model.toml and summary.json)
     """
     from .results import save_result
     from .simulate import simulate
@@ -61,7 +63,8 @@ def run_job(
     sol = simulate(model, duration=duration, callback=callback)
     summary = json_safe(summarize(sol))
     (out / "model.toml").write_text(dump_toml(model))
-    save_result(sol, out / RESULT)
+    if result:
+        save_result(sol, out / RESULT)
     (out / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
     if figures:
         from .plot import plot_timeseries, plot_trajectories

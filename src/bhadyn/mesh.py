@@ -1,6 +1,7 @@
 """Mesh of the string along the hole axis; DOF numbering.
 
-Axes (SPEC §3): ``z`` along the hole axis, pointing from the bit toward the top (so the
+Axes (docs/model.md, conventions): ``z`` along the hole axis, pointing from the bit toward the top
+(so the
 node coordinate ``s`` is the distance from the bit); ``x`` to the right and ``y`` up (the high
 side) as seen from the surface looking downhole. (x, y, z) is right-handed, so the clockwise
 rotation of the string seen from the surface is a *negative* rotation about ``z``.

@@ -1,6 +1,7 @@
 """Metrics of a measured or simulated lateral trajectory of the BHA centre.
 
-Conventions (SPEC §3): the cross-section is seen **from the surface looking downhole**, x to the
+Conventions (docs/model.md, conventions): the cross-section is seen **from the surface looking
+downhole**, x to the
 right, y up (the high side); the wellbore centre is (0, 0) and the clearance circle has radius
 :math:`c = (D_{hole} - OD)/2`. The string turns **clockwise** in that view. A position is also
 written as the complex number :math:`z = x + i y`, so a clockwise orbit has a *negative*
@@ -78,7 +79,8 @@ fraction of the dominant peak's (a component of a third of the dominant amplitud
 
 CROSSING_CUTOFF_HARMONIC = 4.0
 """Low-pass cutoff before counting self-crossings, in multiples of the faster of the rotary and
-cycle frequencies. Four harmonics keep the shapes named in SPEC §6 (a figure-of-eight needs the
+cycle frequencies. Four harmonics keep the shapes named in docs/model.md, motion states (a
+figure-of-eight needs the
 2nd) and remove sensor noise, which would otherwise make a swing cross its own return path at
 random."""
 
@@ -114,7 +116,8 @@ class TrajectoryMetrics:
     Attributes
     ----------
     x_range_mm, y_range_mm
-        Peak-to-peak ranges of x and y, mm (the "lateral displacement" of SPEC §5).
+        Peak-to-peak ranges of x and y, mm (the "lateral displacement" of docs/model.md,
+        measurements).
     x_mean_mm, y_mean_mm
         Mean position, mm.
     amplitude_over_c

@@ -7,12 +7,20 @@ tangential "pendulum" stiffness :math:`F_n/r` of a section resting on the curved
 negative eigenvalue :math:`\omega^2 < 0` (buckled by axial compression) is kept and reported
 with a negative frequency :math:`-\sqrt{|\omega^2|}/2\pi` and ``stable = False``.
 
-With spin :math:`\Omega_z` (about +z, negative for the clockwise rotation of SPEC §3) the
+With spin :math:`\Omega_z` (about +z, negative for the clockwise rotation of docs/model.md,
+conventions) the
 gyroscopic problem :math:`(\lambda^2 M + \lambda\Omega_z G + K)\phi = 0` is solved in the
 basis of the lowest non-rotating modes (pseudo-modal reduction; the basis is several times
 larger than the number of modes asked for) as a first-order eigenproblem. Each lateral mode is
 labelled ``forward`` when its orbit turns with the string, ``backward`` otherwise. A mode's
 type (lateral, axial, torsional) is the DOF group holding most of its kinetic energy.
+
+:func:`whirl_stability` adds the damping of the free-standing rotor: external
+:math:`C = \alpha M + \beta K_{el}` and, with ``damping.internal``, the circulatory stiffness
+:math:`-\beta\Omega_z K_{el} J` of the material damping turning with the string, and returns
+the complex eigenvalues of :math:`(\lambda^2 M + \lambda (C + \Omega_z G) + K - \beta
+\Omega_z K_{el} J)\phi = 0` per speed (Jeffcott's internal-damping instability above
+:math:`\omega_n (1 + c_{ext}/c_{int})`).
 
 Critical speeds are the rotary speeds where a whirl frequency equals ``k`` times the rotation
 frequency (``k`` in ``harmonics``), found by linear interpolation along the Campbell curves;
@@ -37,7 +45,7 @@ from .statics import StaticResult, _contact_terms, solve_static
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["Mode", "ModalResult", "solve_modes"]
+__all__ = ["Mode", "ModalResult", "WhirlStability", "solve_modes", "whirl_stability"]
 
 #: Largest free-DOF count solved with a dense symmetric eigen-solver; above it, ARPACK.
 DENSE_LIMIT = 2500
@@ -259,3 +267,116 @@ def _unique(values: list[float], rel: float = 1e-3) -> list[float]:
         if not out or abs(v - out[-1]) > rel * max(abs(v), 1.0):
             out.append(v)
     return out
+
+
+@dataclass(frozen=True)
+class WhirlStability:
+    """Damped whirl eigenvalues of a free-standing rotor per speed (Jeffcott stability).
+
+    rpms : rotary speeds, r/min (clockwise from the surface, as ``operation.rpm``)
+    eigenvalues : per speed, the eigenvalues λ (1/s) of the damped linear system with
+        Im λ ≥ 0 (one of each complex-conjugate pair), sorted by |Im λ| then Re λ;
+        a mode grows as e^{Re λ t} and oscillates at |Im λ| rad/s
+    growth_rate : per speed, the largest Re λ over all modes, 1/s (> 0: unstable)
+    whirl : per speed, ``forward`` / ``backward`` sense of the least stable mode when it is
+        a lateral whirl with a clear sense (forward: turning with the string), else None
+    """
+
+    rpms: list[float]
+    eigenvalues: list[NDArray[np.complex128]] = field(repr=False)
+    growth_rate: list[float]
+    whirl: list[Literal["forward", "backward"] | None]
+
+    @property
+    def stable(self) -> list[bool]:
+        return [g <= 0.0 for g in self.growth_rate]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "rpms": self.rpms,
+            "growth_rate": self.growth_rate,
+            "stable": self.stable,
+            "whirl": self.whirl,
+            "eigenvalues": [
+                [[float(z.real), float(z.imag)] for z in lam] for lam in self.eigenvalues
+            ],
+        }
+
+
+def whirl_stability(
+    model: BHAModel | System, rpms: list[float], *, basis: int | None = 60
+) -> WhirlStability:
+    r"""Damped whirl eigenvalues of the free-standing string (no wall) at each rotary speed.
+
+    Solves :math:`M\ddot q + (C + \Omega_z G)\dot q + (K - \beta\Omega_z K_{el} J) q = 0` on
+    the free DOFs, with :math:`\Omega_z = -\mathrm{rpm}\,2\pi/60` (the clockwise rotation of
+    docs/model.md, conventions), ``C`` the Rayleigh damping :math:`\alpha M + \beta K_{el}` of the
+    system,
+    ``K`` elastic plus geometric stiffness and :math:`K_{el} J` the system's ``K_turned``; the
+    circulatory term only when ``damping.internal`` is set. The eigenproblem is solved in first
+    order form, in the basis of the lowest ``basis`` non-rotating modes (complete degenerate
+    x/y pairs; None: all free DOFs, dense).
+
+    Parameters
+    ----------
+    model : a model or an assembled system (a system's wall setting is ignored: no contact)
+    rpms : rotary speeds, r/min
+    basis : number of non-rotating modes in the reduced basis, or None for the full problem
+
+    Examples
+    --------
+    >>> from bhadyn import load_model
+    >>> mdl = load_model(None, {"boundary.top": "pinned", "damping.alpha": 0.0})
+    >>> res = whirl_stability(mdl, [30.0, 60.0])
+    >>> res.stable
+    [True, False]
+    """
+    system = model if isinstance(model, System) else build_system(model, wall=False)
+    mdl = system.model
+    Kf = system.reduce(system.K)
+    Mf = system.reduce(system.M)
+    size = Kf.shape[0]
+    if basis is None or basis + 1 >= size:
+        w2, Phi = sla.eigh(Kf.toarray(), Mf.toarray())
+    else:
+        w2, Phi = _basis(Kf, Mf, basis + 1)
+        # keep x/y pairs whole: the extra mode joins only as the twin of the last one
+        twin = abs(w2[basis] - w2[basis - 1]) <= 1e-8 * abs(w2[basis])
+        n = basis + 1 if twin else basis
+        w2, Phi = w2[:n], Phi[:, :n]
+    m = w2.size
+    Cr = Phi.T @ (system.reduce(system.C) @ Phi)
+    Gr = Phi.T @ (system.reduce(system.G) @ Phi)
+    beta = mdl.damping.beta
+    internal = mdl.damping.internal and beta > 0 and system.K_turned is not None
+    Hr = Phi.T @ (system.reduce(system.K_turned) @ Phi) if internal else np.zeros((m, m))
+
+    eigs: list[NDArray[np.complex128]] = []
+    growth: list[float] = []
+    whirl: list[Literal["forward", "backward"] | None] = []
+    rpm_list = [float(r) for r in rpms]
+    for rpm in rpm_list:
+        spin = -rpm * 2 * np.pi / 60.0
+        A = np.zeros((2 * m, 2 * m))
+        A[:m, m:] = np.eye(m)
+        A[m:, :m] = -(np.diag(w2) - beta * spin * Hr)
+        A[m:, m:] = -(Cr + spin * Gr)
+        lam, Z = sla.eig(A)
+        j_max = int(np.argmax(lam.real))
+        growth.append(float(lam.real[j_max]))
+        # the least stable mode's sense: take the member of its pair with Im λ ≥ 0
+        if lam.imag[j_max] < 0:
+            z = np.conj(Z[:m, j_max])
+        else:
+            z = Z[:m, j_max]
+        sense: Literal["forward", "backward"] | None = None
+        if abs(lam.imag[j_max]) > 0 and spin != 0.0:
+            kind, sense = _classify(system, Mf, Phi @ z, spin)
+            if kind != "lateral":
+                sense = None
+        whirl.append(sense)
+        keep = lam.imag >= 0
+        lam = lam[keep]
+        order = np.lexsort((lam.real, np.abs(lam.imag)))
+        eigs.append(lam[order])
+    return WhirlStability(rpms=rpm_list, eigenvalues=eigs, growth_rate=growth, whirl=whirl)

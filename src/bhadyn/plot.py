@@ -1,6 +1,7 @@
 """Figures. Functions take results and return a matplotlib ``Figure``; nothing is shown.
 
-Lateral views follow SPEC §3: seen from the surface looking downhole, x right, y up; plotted
+Lateral views follow docs/model.md, conventions: seen from the surface looking downhole, x right, y
+up; plotted
 lengths in mm, positions from the bit in m.
 """
 
@@ -16,7 +17,15 @@ if TYPE_CHECKING:  # pragma: no cover
     from .modal import ModalResult
     from .statics import StaticResult
 
-__all__ = ["plot_static", "plot_modes", "plot_campbell"]
+__all__ = [
+    "plot_campbell",
+    "plot_modes",
+    "plot_static",
+    "plot_timeseries",
+    "plot_trajectories",
+    "plot_trajectory_panel",
+    "window_text",
+]
 
 
 def _figure(**kw: Any) -> Figure:
@@ -138,11 +147,25 @@ def _clearance_circle(ax: Any, c_mm: float) -> None:
 
 
 def plot_trajectory_panel(
-    ax: Any, t: Any, x: Any, y: Any, c_mm: float, t0: float, title: str
+    ax: Any,
+    t: Any,
+    x: Any,
+    y: Any,
+    c_mm: float,
+    t0: float,
+    title: str,
+    *,
+    whole_run: bool = False,
 ) -> None:
-    """One trajectory panel: the centre's path after ``t0`` inside the clearance circle."""
+    """One trajectory panel: the centre's path from ``t0`` s (the steady window) inside the
+    clearance circle; with ``whole_run`` also the whole run from rest (t = 0), faint in grey.
+
+    When no sample lies at or after ``t0`` (a run too short for its steady window) nothing but
+    the grey whole run is drawn."""
     keep = t >= t0
     _clearance_circle(ax, c_mm)
+    if whole_run:
+        ax.plot(x * 1e3, y * 1e3, "-", color="0.6", lw=0.5, alpha=0.6)
     ax.plot(x[keep] * 1e3, y[keep] * 1e3, "C0-", lw=0.7)
     if np.any(keep):
         ax.plot(x[keep][-1] * 1e3, y[keep][-1] * 1e3, "C3o", ms=3)
@@ -152,41 +175,77 @@ def plot_trajectory_panel(
     ax.grid(alpha=0.3)
 
 
-def plot_trajectories(sol: Any, summary: dict[str, Any] | None = None) -> Figure:
+def _mm(value: Any) -> str:
+    return "—" if value is None else f"{value:.2f}"
+
+
+def window_text(window: dict[str, Any]) -> str:
+    """One line naming the steady window of ``summary.json["window"]`` (or its absence)."""
+    st = window["steady"]
+    why = f"ramp {st['ramp_time_s']:g} s + {st['transient_revolutions']:g} rev discarded"
+    if not st.get("measured", True):
+        return (
+            f"steady window t ≥ {st['start_s']:.3g} s is too short (run ends at "
+            f"{st['end_s']:.3g} s; {why}): no steady metrics"
+        )
+    return f"steady window t ≥ {st['start_s']:.3g} s to {st['end_s']:.3g} s ({why})"
+
+
+def plot_trajectories(
+    sol: Any, summary: dict[str, Any] | None = None, *, whole_run: bool = True
+) -> Figure:
     """One panel per measuring position: the centre's path inside the clearance circle, seen
-    from the surface looking downhole (SPEC §3), after the start-up transient."""
-    from .summary import transient_time
+    from the surface looking downhole (docs/model.md, conventions), over the steady window (after
+    the start-up
+    transient; see :mod:`bhadyn.summary`), with the whole run from rest faint in grey unless
+    ``whole_run`` is False. The titles give the steady ranges (and the whole run's)."""
+    from .summary import windows
 
     positions = list(sol.model.numerics.measuring_positions)
     n = max(len(positions), 1)
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
-    fig = _figure(figsize=(3.3 * cols, 3.5 * rows + 0.4), layout="constrained")
+    fig = _figure(figsize=(3.3 * cols, 3.6 * rows + 0.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
-    t0 = transient_time(sol)
+    window = (summary or {}).get("window") or windows(sol)
+    t0 = window["steady"]["start_s"]
     per = {p["s_m"]: p for p in (summary or {}).get("positions", [])}
     for ax, s in zip(axes, positions, strict=False):
         t, x, y = sol.trajectory(float(s))
         node = int(np.argmin(np.abs(sol.s - s)))
         info = per.get(float(s), {})
+        whole = info.get("whole_run") or {}
         title = f"{s:g} m from the bit"
-        if "x_range_mm" in info:
-            title += f"\nX {info['x_range_mm']:.2f} mm, Y {info['y_range_mm']:.2f} mm"
-            title += f"\n{info.get('state', '')}"
-        plot_trajectory_panel(ax, t, x, y, float(sol.clearance[node]) * 1e3, t0, title)
+        if info.get("x_range_mm") is not None:
+            title += f"\nsteady: X {info['x_range_mm']:.2f} mm, Y {info['y_range_mm']:.2f} mm"
+            title += f"\n{info.get('state') or ''}"
+        elif info:
+            why = "window too short" if not window["steady"].get("measured", True) else "none"
+            title += f"\nsteady: no metrics ({why})"
+        if whole_run and whole.get("x_range_mm") is not None:
+            title += f"\nwhole run: X {_mm(whole['x_range_mm'])}, Y {_mm(whole['y_range_mm'])} mm"
+        plot_trajectory_panel(
+            ax, t, x, y, float(sol.clearance[node]) * 1e3, t0, title, whole_run=whole_run
+        )
     for ax in axes[len(positions) :]:
         ax.set_visible(False)
     m = sol.model
+    shown = window_text(window) + (
+        " in blue; whole run from rest (t ≥ 0) in grey" if whole_run else ""
+    )
     fig.suptitle(
         f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, "
-        f"μ {m.wellbore.friction:g} — seen from the surface, string turning clockwise",
+        f"μ {m.wellbore.friction:g} — seen from the surface, string turning clockwise\n{shown}",
         fontsize=10,
     )
     return fig
 
 
 def plot_timeseries(sol: Any) -> Figure:
-    """x(t) and y(t) at each measuring position (mm)."""
+    """x(t) and y(t) at each measuring position (mm), from rest (t = 0) to the end of the run;
+    the discarded start-up transient (before the steady window) is shaded."""
+    from .summary import windows
+
     positions = list(sol.model.numerics.measuring_positions)
     fig = _figure(figsize=(10, 5.5), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
@@ -194,10 +253,22 @@ def plot_timeseries(sol: Any) -> Figure:
         t, x, y = sol.trajectory(float(s))
         ax1.plot(t, x * 1e3, f"C{i}-", lw=0.8, label=f"{s:g} m")
         ax2.plot(t, y * 1e3, f"C{i}-", lw=0.8)
+    window = windows(sol)
+    st = window["steady"]
+    t_end = st["end_s"]
+    shade_end = min(st["start_s"], t_end) if t_end > 0 else st["start_s"]
+    for ax in (ax1, ax2):
+        ax.axvspan(0.0, shade_end, color="0.85", zorder=0)
+        if st["start_s"] <= t_end:
+            ax.axvline(st["start_s"], color="0.4", lw=0.8, ls="--")
     ax1.set_ylabel("x (right) [mm]")
     ax2.set_ylabel("y (high side) [mm]")
     ax2.set_xlabel("time [s]")
     ax1.legend(fontsize=8, ncol=4, title="distance from the bit")
+    ax1.set_title(
+        f"shaded: discarded start-up transient (t < {st['start_s']:.3g} s); " + window_text(window),
+        fontsize=9,
+    )
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
     return fig

@@ -108,7 +108,8 @@ def to_dataset(sol: Any) -> Any:
             ),
             "status": sol.status.name,
             "message": sol.message,
-            "conventions": "SPEC §3: x right, y up, seen from the surface looking downhole",
+            "conventions": "x right, y up, seen from the surface looking downhole "
+            "(docs/model.md, conventions)",
         },
     )
     return ds

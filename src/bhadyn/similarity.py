@@ -1,10 +1,11 @@
-"""Similarity between a laboratory model and its field prototype (SPEC §8).
+"""Similarity between a laboratory model and its field prototype (docs/similarity.md).
 
 Two things live here, kept apart on purpose:
 
 1. **The study's rules** (Li et al., Energies 2020, 13, 925 [1]_): length ratio
    :math:`\\lambda = l_p / l_m`, WOB ratio :math:`c_W = \\lambda^2 E_p / E_m`, friction ratio 1
-   and a *quoted* rotary-speed ratio of 0.25. They map the rig's test matrix (SPEC §7) to its
+   and a *quoted* rotary-speed ratio of 0.25. They map the rig's test matrix (docs/model.md,
+   reference studies) to its
    field column.
 2. **Dimensional analysis** of the pair: the dimensionless groups that govern the lateral
    dynamics, their value in each model, and whether the pair preserves them or distorts them.
@@ -42,7 +43,7 @@ the square root dropped; that is our reconstruction, not something the study sta
 References
 ----------
 .. [1] Li, Huang, Ni, Yu, Jiang, "Lateral vibration of a BHA in a horizontal well",
-   Energies 2020, 13, 925 (the laboratory rig of SPEC §2 and its similarity rules).
+   Energies 2020, 13, 925 (the laboratory rig of docs/model.md, the rig and its similarity rules).
 """
 
 from __future__ import annotations
@@ -72,7 +73,8 @@ __all__ = [
 ]
 
 #: The rotary-speed ratio field / lab that the study quotes (100 r/min in the rig ≈ 25 r/min in
-#: the field, SPEC §7–§8). Kept as quoted so that the study's field column can be reproduced;
+#: the field, docs/model.md, reference studies–§8). Kept as quoted so that the study's field column
+#: can be reproduced;
 #: :class:`StudyRatios` sets it beside what dimensional analysis gives.
 STUDY_ROTARY_SPEED_RATIO = 0.25
 
@@ -243,7 +245,8 @@ def model_scales(
 
 @dataclass(frozen=True)
 class StudyRatios:
-    """Ratios prototype / model by the study's rules, and the speed ratio checked (SPEC §8).
+    """Ratios prototype / model by the study's rules, and the speed ratio checked
+    (docs/similarity.md).
 
     Attributes
     ----------
@@ -658,7 +661,7 @@ def scale_case(
 
 @dataclass(frozen=True)
 class TableRow:
-    """One one-factor study of SPEC §7 with its field column computed.
+    """One one-factor study of docs/model.md, reference studies with its field column computed.
 
     Attributes
     ----------
@@ -760,7 +763,8 @@ def similarity_report(
     frictions: Sequence[float] = (0.1, 0.2, 0.3, 0.4),
     quoted_speed_ratio: float = STUDY_ROTARY_SPEED_RATIO,
 ) -> SimilarityReport:
-    """Ratios, dimensionless groups and the SPEC §7 table with its field column.
+    """Ratios, dimensionless groups and the docs/model.md, reference studies table with its field
+    column.
 
     Parameters
     ----------
@@ -768,7 +772,7 @@ def similarity_report(
         The laboratory model and the field prototype.
     rpms, wobs, positions, frictions
         The lab values of the four one-factor studies (r/min, N, m from the bit, –); the
-        defaults are SPEC §7's.
+        defaults are docs/model.md, reference studies.
     quoted_speed_ratio
         The study's rotary-speed ratio (0.25).
 
@@ -949,7 +953,7 @@ def render_text(report: SimilarityReport) -> str:
         rows.append([label, f"{_fmt(a / scale)} {unit}", f"{_fmt(b / scale)} {unit}", ratio])
     lines += _columns(rows)
 
-    lines += ["", "Study ratios (SPEC §8)"]
+    lines += ["", "Study ratios (docs/similarity.md)"]
     rows = [
         ["length ratio λ_d = d_p/d_m (collar OD)", _fmt(r.length_ratio_diameter)],
         ["length ratio λ_L = L_p/L_m (string)", _fmt(r.length_ratio_string)],
@@ -973,7 +977,7 @@ def render_text(report: SimilarityReport) -> str:
         rows.append([label, g.symbol, _fmt(g.lab), _fmt(g.field), ratio, g.statement])
     lines += _columns(rows)
 
-    lines += ["", "Field equivalents (SPEC §7)"]
+    lines += ["", "Field equivalents (docs/model.md, reference studies)"]
     rows = [["study", "model values", "field (study's rules)", "field (dimensional)", "rule"]]
     for row in report.table:
         if row.unit == "N":

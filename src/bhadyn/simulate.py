@@ -1,4 +1,4 @@
-r"""Transient dynamics: the time loop of SPEC §4.
+r"""Transient dynamics: the time loop of docs/theory.md.
 
 Solves, on the free DOFs,
 
@@ -9,7 +9,8 @@ Solves, on the free DOFs,
 
 where ``q`` is the motion *relative to the rigid rotation* φ(t) of the drive: the total
 rotation of a section is :math:`\varphi(t) + q_{\theta z}`. φ is negative for the clockwise
-rotation of SPEC §3 and follows the start-up ramp :math:`\dot\varphi = -\Omega\,\tfrac12(1 -
+rotation of docs/model.md, conventions and follows the start-up ramp :math:`\dot\varphi =
+-\Omega\,\tfrac12(1 -
 \cos(\pi t / T))` for t < T, −Ω afterwards. Writing the motion relative to φ keeps the
 Rayleigh damping ``C = αM + βK`` off the rigid spin (it would otherwise brake the string as a
 fluid would), and makes the top's prescribed rotation a homogeneous constraint. ``r`` has 1 on
@@ -45,10 +46,11 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from .assembly import System, build_system
-from .config import BHAModel
+from .config import GRAVITY, BHAModel
 from .contact import wall_contact
+from .imperfections import rotate_pairs
 from .integrators import GeneralizedAlpha, integrator
-from .mesh import DOF_PER_NODE, TZ, UX, UY, UZ
+from .mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ
 from .statics import solve_static
 
 FloatArray = NDArray[np.float64]
@@ -67,8 +69,12 @@ __all__ = [
 BANDWIDTH = 2 * DOF_PER_NODE - 1
 #: Successful steps at a reduced step before it is doubled again.
 GROW_AFTER = 8
-#: Local DOFs of a node that carry wall forces, in the order of bhadyn.contact.
-LOCAL = np.array([UX, UY, UZ, TZ])
+#: A node's local DOFs, in the order of bhadyn.mesh.
+LOCAL = np.array([UX, UY, UZ, TX, TY, TZ])
+#: Local DOFs that carry wall forces, in the order of bhadyn.contact: ux, uy, uz, θz.
+C4 = np.array([0, 1, 2, 5])
+#: Local DOFs of the bow's load pairs: ux, uy, θx, θy.
+BOW = np.array([0, 1, 3, 4])
 
 
 class Status(enum.Enum):
@@ -199,11 +205,17 @@ class _Dynamics:
         gmap[free] = np.arange(n_free)
         self.gmap = gmap
         nodes = np.arange(mesh.n_node)
-        self.node_local = gmap[DOF_PER_NODE * nodes[:, None] + LOCAL[None, :]]  # (n_node, 4)
+        self.node_local = gmap[DOF_PER_NODE * nodes[:, None] + LOCAL[None, :]]  # (n_node, 6)
         self.M = system.reduce(system.M)
         self.K = system.reduce(system.K)
         self.C = system.reduce(system.C)
         self.G = system.reduce(system.G)
+        beta = mdl.damping.beta
+        self.K_circ = (
+            beta * system.reduce(system.K_turned)
+            if mdl.damping.internal and beta > 0 and system.K_turned is not None
+            else None
+        )
         self.f_static = system.f_static[free]
         r = np.zeros(system.n_dof)
         r[TZ::DOF_PER_NODE] = 1.0
@@ -216,24 +228,17 @@ class _Dynamics:
         self.c_d = c.damping[self.active]
         self.mu = mdl.wellbore.friction
         self.v_reg = mdl.wellbore.friction_velocity
-        # eccentricity: tributary mass × e(s), and phase ψ0(s)
-        ecc = mdl.eccentricity
-        m_elem = mesh.mass_per_length * mesh.length
-        m_node = np.zeros(mesh.n_node)
-        m_node[:-1] += m_elem / 2
-        m_node[1:] += m_elem / 2
-        shape = (
-            np.ones(mesh.n_node) if ecc.shape == "uniform" else np.sin(np.pi * mesh.s / mesh.s[-1])
-        )
-        self.me = m_node * ecc.magnitude * shape
-        self.psi0 = ecc.phase + ecc.twist * mesh.s
+        self.me = system.mass_eccentricity if np.any(system.mass_eccentricity) else None
+        self.psi0 = system.eccentricity_phase
+        self.g_perp = GRAVITY * math.sin(mdl.wellbore.inclination)
+        self.bow = system.bow_load if np.any(system.bow_load) else None
         fl = mdl.fluid
         self.drag = (
             0.5 * fl.density * fl.drag_coefficient * mesh.contact_diameter * mesh.tributary_length
             if fl.density > 0 and fl.drag_coefficient > 0
             else None
         )
-        # banded positions of each node's local 4×4 block
+        # banded positions of each node's local 6×6 block
         i = self.node_local[:, :, None]
         j = self.node_local[:, None, :]
         self.block_valid = (i < n_free) & (j < n_free)
@@ -246,28 +251,44 @@ class _Dynamics:
         out[-1] = 0.0
         return out
 
+    def circulatory(self, q: FloatArray, rate: float) -> FloatArray | float:
+        """−β Ω K J q on the free DOFs (internal damping in fixed axes), N."""
+        if self.K_circ is None:
+            return 0.0
+        return -rate * (self.K_circ @ q)
+
     def forces(
-        self, q: FloatArray, v: FloatArray, t: float, drive: Drive, tangent: bool
-    ) -> tuple[FloatArray, FloatArray | None, FloatArray | None, Any]:
-        """Nonlinear and time-dependent loads on the free DOFs, and local tangents."""
+        self,
+        q: FloatArray,
+        v: FloatArray,
+        a: FloatArray | None,
+        t: float,
+        drive: Drive,
+        tangent: bool,
+    ) -> tuple[FloatArray, Any, Any, Any, Any]:
+        """Nonlinear and time-dependent loads on the free DOFs, and their local tangents
+        ∂f/∂q, ∂f/∂q̇, ∂f/∂q̈ as node blocks (n_node, 6, 6)."""
         n_node = self.node_local.shape[0]
         qe, ve = self.ext(q), self.ext(v)
-        loc_q = qe[self.node_local]  # (n_node, 4): ux, uy, uz, θz(rel)
+        loc_q = qe[self.node_local]  # (n_node, 6): ux, uy, uz, θx, θy, θz(rel)
         loc_v = ve[self.node_local]
-        fl = np.zeros((n_node, 4))
-        dq = np.zeros((n_node, 4, 4)) if tangent else None
-        dv = np.zeros((n_node, 4, 4)) if tangent else None
+        loc_a = self.ext(a)[self.node_local] if a is not None else np.zeros((n_node, 6))
+        fl = np.zeros((n_node, 6))
+        dq = np.zeros((n_node, 6, 6)) if tangent else None
+        dv = np.zeros((n_node, 6, 6)) if tangent else None
+        da = np.zeros((n_node, 6, 6)) if tangent else None
         rate = drive.rate(t)
+        psi_drive = drive.angle(t)
         res = None
         if self.active.size:
-            a = self.active
+            act = self.active
             res = wall_contact(
-                loc_q[a, 0],
-                loc_q[a, 1],
-                loc_v[a, 0],
-                loc_v[a, 1],
-                loc_v[a, 2],
-                loc_v[a, 3] + rate,
+                loc_q[act, 0],
+                loc_q[act, 1],
+                loc_v[act, 0],
+                loc_v[act, 1],
+                loc_v[act, 2],
+                loc_v[act, 5] + rate,
                 clearance=self.c_clear,
                 radius=self.c_radius,
                 stiffness=self.c_k,
@@ -276,21 +297,39 @@ class _Dynamics:
                 v_reg=self.v_reg,
                 tangent=tangent,
             )
-            fl[a] += res.force
+            fl[act[:, None], C4[None, :]] += res.force
             if tangent:
                 assert dq is not None and dv is not None
-                dq[a] += res.d_dq
-                dv[a] += res.d_dv
-        if np.any(self.me):
-            psi = self.psi0 + drive.angle(t) + loc_q[:, 3]
-            amp = self.me * rate * rate
-            cs, sn = np.cos(psi), np.sin(psi)
-            fl[:, 0] += amp * cs
-            fl[:, 1] += amp * sn
+                blk = (act[:, None, None], C4[None, :, None], C4[None, None, :])
+                dq[blk] += res.d_dq
+                dv[blk] += res.d_dv
+        if self.bow is not None:
+            psi = psi_drive + loc_q[:, 5]
+            fl[:, BOW] += rotate_pairs(self.bow, psi)
             if tangent:
                 assert dq is not None
-                dq[:, 0, 3] += -amp * sn
-                dq[:, 1, 3] += amp * cs
+                dq[:, BOW, 5] += rotate_pairs(self.bow, psi + 0.5 * math.pi)
+        if self.me is not None:
+            me = self.me
+            psi = self.psi0 + psi_drive + loc_q[:, 5]
+            w = rate + loc_v[:, 5]
+            wdot = drive.accel(t) + loc_a[:, 5]
+            cs, sn = np.cos(psi), np.sin(psi)
+            ax, ay = loc_a[:, 0], loc_a[:, 1]
+            fl[:, 0] += me * (w * w * cs + wdot * sn)
+            fl[:, 1] += me * (w * w * sn - wdot * cs)
+            fl[:, 5] += me * (ax * sn - ay * cs) - me * self.g_perp * cs
+            if tangent:
+                assert dq is not None and dv is not None and da is not None
+                dq[:, 0, 5] += me * (-w * w * sn + wdot * cs)
+                dq[:, 1, 5] += me * (w * w * cs + wdot * sn)
+                dq[:, 5, 5] += me * (ax * cs + ay * sn) + me * self.g_perp * sn
+                dv[:, 0, 5] += 2 * me * w * cs
+                dv[:, 1, 5] += 2 * me * w * sn
+                da[:, 0, 5] += me * sn
+                da[:, 1, 5] -= me * cs
+                da[:, 5, 0] += me * sn
+                da[:, 5, 1] -= me * cs
         if self.drag is not None:
             vx, vy = loc_v[:, 0], loc_v[:, 1]
             speed = np.hypot(vx, vy)
@@ -307,10 +346,10 @@ class _Dynamics:
         f = np.zeros(self.n_free + 1)
         np.add.at(f, self.node_local.ravel(), fl.ravel())
         out = f[:-1] + self.f_static - self.m_rot * drive.accel(t)
-        return out, dq, dv, res
+        return out, dq, dv, da, res
 
     def add_blocks(self, ab: FloatArray, block: FloatArray) -> None:
-        """ab += local node blocks (n_node, 4, 4), in banded storage."""
+        """ab += local node blocks (n_node, 6, 6), in banded storage."""
         valid = self.block_valid
         ab[self.block_rows[valid], self.block_cols[valid]] += block[valid]
 
@@ -388,8 +427,10 @@ def simulate(
         q0 = solve_static(system).q if start_static else np.zeros(system.n_dof)
     q = np.asarray(q0, dtype=float)[free].copy()
     v = np.zeros(n_free) if v0 is None else np.asarray(v0, dtype=float)[free].copy()
-    f_n, _, _, res0 = dyn.forces(q, v, 0.0, drive, tangent=False)
-    Ct = dyn.C + drive.rate(0.0) * dyn.G
+    f_n, _, _, _, res0 = dyn.forces(q, v, None, 0.0, drive, tangent=False)
+    rate0 = drive.rate(0.0)
+    Ct = dyn.C + rate0 * dyn.G
+    f_n = f_n + dyn.circulatory(q, rate0)
     a = spla.splu(dyn.M.tocsc()).solve(f_n - dyn.K @ q - Ct @ v)
     g_n = dyn.K @ q + Ct @ v - f_n  # internal minus external at t_n
 
@@ -444,6 +485,8 @@ def simulate(
             ca = (1 - scheme.alpha_m) / (scheme.beta * h * h)
             cv = (1 - scheme.alpha_f) * scheme.gamma / (scheme.beta * h)
             J = ca * dyn.M + cv * (dyn.C + rate * dyn.G) + (1 - scheme.alpha_f) * dyn.K
+            if dyn.K_circ is not None:
+                J = J - (1 - scheme.alpha_f) * rate * dyn.K_circ
             ab = to_banded(J, BANDWIDTH, BANDWIDTH)
             band_cache[key] = ab
         return ab
@@ -465,16 +508,17 @@ def simulate(
             n_newton += 1
             an = (qn - q - h * v) / (be * h * h) - (0.5 - be) / be * a
             vn = v + h * ((1 - ga) * a + ga * an)
-            f1, dq, dv, res = dyn.forces(qn, vn, t1, drive, tangent=True)
+            f1, dq, dv, da, res = dyn.forces(qn, vn, an, t1, drive, tangent=True)
+            f1 = f1 + dyn.circulatory(qn, rate1)
             r = (
                 (1 - am) * (dyn.M @ an)
                 + am * (dyn.M @ a)
                 + (1 - af) * (dyn.K @ qn + dyn.C @ vn + rate1 * (dyn.G @ vn) - f1)
                 + af * g_n
             )
-            assert dq is not None and dv is not None
+            assert dq is not None and dv is not None and da is not None
             ab = ab0.copy()
-            dyn.add_blocks(ab, -(1 - af) * (dq + (ga / (be * h)) * dv))
+            dyn.add_blocks(ab, -(1 - af) * (dq + (ga / (be * h)) * dv + da / (be * h * h)))
             try:
                 dx = -sla.solve_banded((BANDWIDTH, BANDWIDTH), ab, r, check_finite=False)
             except (np.linalg.LinAlgError, ValueError):
@@ -514,7 +558,8 @@ def simulate(
         # accept
         an = (qn - q - h * v) / (be * h * h) - (0.5 - be) / be * a
         vn = v + h * ((1 - ga) * a + ga * an)
-        f1, _, _, res = dyn.forces(qn, vn, t1, drive, tangent=False)
+        f1, _, _, _, res = dyn.forces(qn, vn, an, t1, drive, tangent=False)
+        f1 = f1 + dyn.circulatory(qn, rate1)
         g_n = dyn.K @ qn + dyn.C @ vn + rate1 * (dyn.G @ vn) - f1
         q, v, a, t = qn, vn, an, t1
         prev_contact = res.in_contact.copy() if res is not None else None

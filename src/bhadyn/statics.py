@@ -13,7 +13,7 @@ so Newton's method with a backtracking (Armijo) line search on Π converges from
 initial guess, however far the free sag would reach through the wall. A string whose ``K`` is
 not positive definite (buckled by WOB, or a mechanism) is reported, not hidden.
 
-All values SI; lateral displacements in the SPEC §3 view (x right, y up).
+All values SI; lateral displacements in the docs/model.md, conventions view (x right, y up).
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ class StaticResult:
 
     q : all DOFs, shape (n_dof,), m and rad
     s : node positions from the bit, m
-    x, y : lateral displacement per node (SPEC §3 view), m
+    x, y : lateral displacement per node (docs/model.md, conventions view), m
     side_force : wall normal force per node, N
     side_force_per_length : the same per unit length, N/m
     in_contact : nodes pressed on the wall
@@ -186,7 +186,7 @@ def solve_static(
     mdl = system.model
     free = system.free
     Kf = system.reduce(system.K)
-    f_full = system.f_static
+    f_full = system.f_static + system.bow_force(0.0)  # the bow at its phase at t = 0
     ff = f_full[free]
     q = np.zeros(system.n_dof) if q0 is None else np.array(q0, dtype=float)
     tol = mdl.numerics.static_tolerance
@@ -272,7 +272,7 @@ def _static_result(system: System, q: FloatArray, iterations: int) -> StaticResu
     s_c = mesh.s[in_contact]
     total = float(mesh.s[-1])
     # Reactions: what the supports must supply, R = K q − f − f_c at the constrained DOFs.
-    r_full = system.K @ q - system.f_static - fc
+    r_full = system.K @ q - system.f_static - system.bow_force(0.0) - fc
     reactions: dict[str, dict[str, list[float]]] = {}
     for name, node in (("bit", 0), ("top", mesh.n_node - 1)):
         block = r_full[DOF_PER_NODE * node : DOF_PER_NODE * node + 6]

@@ -1,81 +1,279 @@
 """Summaries of a transient run at the measuring positions (the numbers of ``summary.json``).
 
-The start-up transient discarded before measuring is the ramp plus
-``solver.transient_revolutions`` revolutions (SPEC §5), but never more than half the run.
+Every position is measured over two windows, both stated in ``summary.json["window"]``:
+
+* the **steady window**, from the end of the start-up transient to the end of the run. The
+  transient is the ramp plus ``solver.transient_revolutions`` revolutions (docs/model.md,
+  measurements):
+  ``start_s = operation.ramp_time + solver.transient_revolutions * 60 / operation.rpm``. Its
+  metrics are the position's top-level keys (``x_range_mm``, ``state``, ...).
+* the **whole run**, from rest (t = 0, the static equilibrium the run starts from) to the end;
+  its metrics are the position's ``whole_run`` table.
+
+The steady window is never shrunk to fit a short run. When it would hold less than
+:data:`MIN_STEADY_REVOLUTIONS` revolution (or fewer than :data:`~bhadyn.metrics.MIN_SAMPLES`
+output samples, or nothing at all), :func:`summarize` issues a :class:`bhadyn.BhadynWarning`,
+reports the steady metrics as None and says why in ``window.steady.note``; the whole-run
+metrics are still reported. ``bhadyn run`` refuses such a run before it starts
+(:func:`steady_window_problem`, :func:`minimum_duration`).
+
 Ranges are peak-to-peak in mm; other values SI unless the key names a unit.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any
 
 import numpy as np
 
 from .classify import classify
-from .metrics import trajectory_metrics
+from .metrics import MIN_SAMPLES, trajectory_metrics
 
-__all__ = ["transient_time", "position_summary", "summarize"]
+__all__ = [
+    "MIN_STEADY_REVOLUTIONS",
+    "POSITION_METRICS",
+    "minimum_duration",
+    "position_summary",
+    "steady_start",
+    "steady_window_problem",
+    "summarize",
+    "transient_time",
+    "windows",
+]
+
+MIN_STEADY_REVOLUTIONS = 1.0
+"""Fewest string revolutions the steady window must hold for its metrics to be reported."""
+
+_REL_TOL = 1e-9
+"""Relative slack of the window tests: a run of exactly the minimum duration passes."""
+
+POSITION_METRICS = (
+    "x_range_mm",
+    "y_range_mm",
+    "x_mean_mm",
+    "y_mean_mm",
+    "contact_fraction",
+    "mean_angle_deg",
+    "whirl",
+    "state",
+    "measures",
+)
+"""Keys of one window's metrics at a position (None where the window gives no metrics)."""
+
+
+def steady_start(model: Any) -> float:
+    """Start of the steady window, s from rest: the ramp plus the transient revolutions.
+
+    ``operation.ramp_time + solver.transient_revolutions * 60 / operation.rpm`` (just the ramp
+    when the string does not turn). Never capped by the run's duration.
+    """
+    rpm = model.operation.rpm
+    start = float(model.operation.ramp_time)
+    if rpm > 0:
+        start += model.solver.transient_revolutions * 60.0 / rpm
+    return start
 
 
 def transient_time(sol: Any) -> float:
-    """Time discarded from the start of a run, s."""
+    """Time discarded from the start of a run, s: :func:`steady_start` of its model.
+
+    Not capped: for a run shorter than this the steady window is empty (see
+    :func:`steady_window_problem`)."""
+    return steady_start(sol.model)
+
+
+def minimum_duration(model: Any) -> float:
+    """Shortest run, s, whose steady window holds :data:`MIN_STEADY_REVOLUTIONS` revolution.
+
+    ``ramp + (transient_revolutions + 1) * 60 / rpm``; for a string that does not turn, the
+    ramp (the run must last longer than that).
+    """
+    rpm = model.operation.rpm
+    if rpm <= 0:
+        return steady_start(model)
+    return steady_start(model) + MIN_STEADY_REVOLUTIONS * 60.0 / rpm
+
+
+def _explain_start(model: Any) -> str:
+    rpm = model.operation.rpm
+    ramp = f"operation.ramp_time {model.operation.ramp_time:g} s"
+    if rpm <= 0:
+        return ramp
+    n = model.solver.transient_revolutions
+    return f"{ramp} + solver.transient_revolutions {n:g} × {60.0 / rpm:.4g} s at {rpm:g} r/min"
+
+
+def steady_window_problem(model: Any, t_end: float, samples: int | None = None) -> str | None:
+    """Why a run ending at ``t_end`` s has no usable steady window, or None if it has one.
+
+    Parameters
+    ----------
+    model : the run's model (its ramp, transient revolutions and rotary speed)
+    t_end : end of the run, s from rest
+    samples : output samples in the steady window, if known; fewer than
+        :data:`~bhadyn.metrics.MIN_SAMPLES` is a problem too
+    """
+    start = steady_start(model)
+    rpm = model.operation.rpm
+    span = t_end - start
+    where = f"the steady window starts at t = {start:.4g} s ({_explain_start(model)})"
+    if span <= _REL_TOL * max(abs(start), 1.0):
+        return (
+            f"{where}, at or after the end of the run at t = {t_end:.4g} s: the discarded "
+            "transient is not shorter than the run"
+        )
+    if rpm > 0:
+        revs = span * rpm / 60.0
+        if revs < MIN_STEADY_REVOLUTIONS * (1.0 - 1e-6):
+            return (
+                f"{where} and would hold {revs:.3g} revolution(s) to the end of the run at "
+                f"t = {t_end:.4g} s; at least {MIN_STEADY_REVOLUTIONS:g} is needed, i.e. a run "
+                f"of at least {minimum_duration(model):.4g} s"
+            )
+    if samples is not None and samples < MIN_SAMPLES:
+        return (
+            f"{where} and holds only {samples} output sample(s) to the end of the run at "
+            f"t = {t_end:.4g} s; at least {MIN_SAMPLES} are needed (lower "
+            "solver.output_interval or run longer)"
+        )
+    return None
+
+
+def _samples_from(t: np.ndarray, start: float) -> int:
+    if t.size == 0:
+        return 0
+    return int(np.count_nonzero((t - t[0]) >= start))
+
+
+def windows(sol: Any) -> dict[str, Any]:
+    """The two windows of a run, as ``summary.json["window"]`` states them.
+
+    ``steady``: ``start_s``, ``end_s``, ``duration_s``, ``revolutions``, ``samples``,
+    ``transient_revolutions``, ``ramp_time_s``, ``measured`` (False when its metrics are
+    absent) and ``note`` (why, or None). ``whole_run``: ``start_s`` (0, the rest state),
+    ``end_s``, ``duration_s``, ``revolutions``, ``samples``.
+    """
     model = sol.model
     rpm = model.operation.rpm
-    t_end = float(sol.t[-1]) if sol.t.size else 0.0
-    discard = model.operation.ramp_time
-    if rpm > 0:
-        discard += model.solver.transient_revolutions * 60.0 / rpm
-    return min(discard, 0.5 * t_end)
+    t = np.asarray(sol.t, dtype=float)
+    t0 = float(t[0]) if t.size else 0.0
+    t_end = float(t[-1]) if t.size else 0.0
+    start = steady_start(model)
+    samples = _samples_from(t, start)
+    note = steady_window_problem(model, t_end, samples)
+    span = max(t_end - start, 0.0)
+    return {
+        "steady": {
+            "start_s": start,
+            "end_s": t_end,
+            "duration_s": span,
+            "revolutions": span * rpm / 60.0,
+            "samples": samples,
+            "transient_revolutions": float(model.solver.transient_revolutions),
+            "ramp_time_s": float(model.operation.ramp_time),
+            "measured": note is None,
+            "note": note,
+        },
+        "whole_run": {
+            "start_s": t0,
+            "end_s": t_end,
+            "duration_s": t_end - t0,
+            "revolutions": (t_end - t0) * rpm / 60.0,
+            "samples": int(t.size),
+        },
+    }
 
 
-def position_summary(sol: Any, s: float) -> dict[str, Any]:
-    """Metrics and motion state of the centre at ``s`` m from the bit."""
-    t, x, y = sol.trajectory(s)
-    node = int(np.argmin(np.abs(sol.s - s)))
-    clearance = float(sol.clearance[node])
-    rpm = sol.model.operation.rpm
-    contact = sol.contact_force[:, node] > 0
-    out: dict[str, Any] = {"s_m": float(s), "clearance_mm": clearance * 1e3}
-    if clearance <= 0 or t.size < 16:
-        return out
+def _absent() -> dict[str, Any]:
+    return dict.fromkeys(POSITION_METRICS)
+
+
+def _measure(
+    t: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    *,
+    clearance: float,
+    rpm: float,
+    transient: float,
+    contact: np.ndarray,
+) -> dict[str, Any]:
     metrics = trajectory_metrics(
-        t,
-        x,
-        y,
-        clearance=clearance,
-        rpm=max(rpm, 1e-9),
-        transient=transient_time(sol),
-        contact=contact,
+        t, x, y, clearance=clearance, rpm=rpm, transient=transient, contact=contact
     )
     verdict = classify(metrics)
     d = metrics.to_dict()
-    out.update(
-        {
-            "x_range_mm": d["x_range_mm"],
-            "y_range_mm": d["y_range_mm"],
-            "x_mean_mm": d["x_mean_mm"],
-            "y_mean_mm": d["y_mean_mm"],
-            "contact_fraction": d["contact_fraction"],
-            "mean_angle_deg": d["mean_angle_deg"],
-            "whirl": {
-                "frequency_hz": d["whirl_frequency_hz"],
-                "direction": d["whirl_direction"],
-                "forward_backward_ratio": d["forward_backward_ratio"],
-            },
-            "state": str(verdict.state),
-            "measures": d,
-        }
-    )
+    return {
+        "x_range_mm": d["x_range_mm"],
+        "y_range_mm": d["y_range_mm"],
+        "x_mean_mm": d["x_mean_mm"],
+        "y_mean_mm": d["y_mean_mm"],
+        "contact_fraction": d["contact_fraction"],
+        "mean_angle_deg": d["mean_angle_deg"],
+        "whirl": {
+            "frequency_hz": d["whirl_frequency_hz"],
+            "direction": d["whirl_direction"],
+            "forward_backward_ratio": d["forward_backward_ratio"],
+        },
+        "state": str(verdict.state),
+        "measures": d,
+    }
+
+
+def position_summary(sol: Any, s: float, window: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Metrics and motion state of the centre at ``s`` m from the bit, over both windows.
+
+    The steady window's metrics are the top-level keys of :data:`POSITION_METRICS`, the whole
+    run's the same keys in ``whole_run``; None where a window gives no metrics (an empty or too
+    short steady window, no clearance, or fewer than ``MIN_SAMPLES`` samples in the run).
+    ``window`` is :func:`windows` of ``sol`` (computed when not given); this function does
+    not warn, :func:`summarize` does.
+    """
+    window = window if window is not None else windows(sol)
+    t, x, y = sol.trajectory(s)
+    node = int(np.argmin(np.abs(sol.s - s)))
+    clearance = float(sol.clearance[node])
+    rpm = max(sol.model.operation.rpm, 1e-9)
+    contact = sol.contact_force[:, node] > 0
+    out: dict[str, Any] = {"s_m": float(s), "clearance_mm": clearance * 1e3}
+    out.update(_absent())
+    out["whole_run"] = _absent()
+    if clearance <= 0 or t.size < MIN_SAMPLES:
+        return out
+    kw = {"clearance": clearance, "rpm": rpm, "contact": contact}
+    t0 = float(t[0])
+    out["whole_run"] = _measure(t, x, y, transient=0.0, **kw)
+    steady = window["steady"]
+    if steady["measured"]:
+        out.update(_measure(t, x, y, transient=max(steady["start_s"] - t0, 0.0), **kw))
     return out
 
 
 def summarize(sol: Any) -> dict[str, Any]:
-    """``summary.json``: per-position metrics and the run's facts."""
-    from . import __version__
+    """``summary.json``: per-position metrics over both windows, the windows, the run's facts.
+
+    Warns (:class:`bhadyn.BhadynWarning`) when the steady window is too short to measure; its
+    metrics are then None and ``window.steady.note`` says why.
+    """
+    from . import BhadynWarning, __version__
 
     stats = sol.stats
-    positions = [position_summary(sol, float(p)) for p in sol.model.numerics.measuring_positions]
+    window = windows(sol)
+    note = window["steady"]["note"]
+    if note is not None:
+        warnings.warn(
+            f"{sol.model.name}: {note}. The steady-window metrics are reported as absent "
+            "(None), the whole-run ones (from rest, t = 0) are still reported; run longer "
+            "(solver.duration, solver.revolutions) or discard less "
+            "(solver.transient_revolutions, operation.ramp_time).",
+            BhadynWarning,
+            stacklevel=2,
+        )
+    positions = [
+        position_summary(sol, float(p), window) for p in sol.model.numerics.measuring_positions
+    ]
     steps = int(stats.get("steps", 0))
     return {
         "model": sol.model.name,
@@ -85,7 +283,8 @@ def summarize(sol: Any) -> dict[str, Any]:
         "rpm": sol.model.operation.rpm,
         "wob_N": sol.model.operation.wob,
         "friction": sol.model.wellbore.friction,
-        "transient_discarded_s": transient_time(sol),
+        "window": window,
+        "transient_discarded_s": window["steady"]["start_s"],
         "positions": positions,
         "steps": steps,
         "rejected_steps": int(stats.get("rejected_steps", 0)),

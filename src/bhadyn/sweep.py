@@ -4,7 +4,8 @@ A :class:`Study` is a base model (a TOML file, or the built-in laboratory rig), 
 (``set``) and axes (``{dotted.path: [values]}``) whose full grid gives the cases. Each case is
 a pure function of its resolved model: the model travels to the worker as TOML text, the
 worker runs :func:`bhadyn.job.run_job` and the files land in ``DIR/cases/<id>/`` exactly as
-``bhadyn run`` writes them. The four studies of SPEC §7 ship as TOML files in
+``bhadyn run`` writes them. The four studies of docs/model.md, reference studies ship as TOML files
+in
 ``bhadyn/data/studies/`` (``positions``, ``rpm``, ``wob``, ``friction``).
 
 Order in which a case's model is built (later wins)::
@@ -66,6 +67,7 @@ __all__ = [
     "BUILTIN_STUDIES",
     "CASE_FILE",
     "CSV_METRICS",
+    "CSV_SOURCES",
     "POSITION_REFERENCE",
     "SHORT_OVERRIDES",
     "Case",
@@ -88,7 +90,7 @@ __all__ = [
     "study_from_dict",
 ]
 
-#: The studies of SPEC §7, shipped as ``bhadyn/data/studies/<name>.toml``.
+#: The studies of docs/model.md, reference studies, shipped as ``bhadyn/data/studies/<name>.toml``.
 BUILTIN_STUDIES = ("positions", "rpm", "wob", "friction")
 
 #: Folder of the built-in study files.
@@ -109,11 +111,16 @@ SHORT_OVERRIDES: dict[str, Any] = {
     "solver.output_interval": 0.004,
 }
 
-#: Per-position metrics in ``summary.csv``, named as in ``summary.json`` (``whirl_*`` are the
-#: keys of its ``whirl`` table).
+#: Per-position metrics in ``summary.csv``, named as in ``summary.json``: over the steady
+#: window (``whirl_*`` are the keys of its ``whirl`` table), then the whole run's ranges
+#: (``*_whole_mm``: its ``whole_run`` table, from rest at t = 0) and the steady window's
+#: bounds (``steady_start_s``, ``steady_end_s``: its ``window.steady``). See
+#: :data:`CSV_SOURCES`.
 CSV_METRICS = (
     "x_range_mm",
     "y_range_mm",
+    "x_range_whole_mm",
+    "y_range_whole_mm",
     "x_mean_mm",
     "y_mean_mm",
     "contact_fraction",
@@ -122,7 +129,24 @@ CSV_METRICS = (
     "whirl_direction",
     "whirl_forward_backward_ratio",
     "state",
+    "state_whole",
+    "steady_start_s",
+    "steady_end_s",
 )
+
+#: Where the columns of :data:`CSV_METRICS` that are not a position's own top-level key come
+#: from: ``(table, key)`` with table ``"whirl"`` or ``"whole_run"`` (of the position) or
+#: ``"window.steady"`` (of the summary).
+CSV_SOURCES: dict[str, tuple[str, str]] = {
+    "whirl_frequency_hz": ("whirl", "frequency_hz"),
+    "whirl_direction": ("whirl", "direction"),
+    "whirl_forward_backward_ratio": ("whirl", "forward_backward_ratio"),
+    "x_range_whole_mm": ("whole_run", "x_range_mm"),
+    "y_range_whole_mm": ("whole_run", "y_range_mm"),
+    "state_whole": ("whole_run", "state"),
+    "steady_start_s": ("window.steady", "start_s"),
+    "steady_end_s": ("window.steady", "end_s"),
+}
 
 #: Keys allowed in a study file's ``[study]`` table.
 _STUDY_KEYS = {"name", "title", "base", "set", "axes", "short", "position"}
@@ -143,7 +167,7 @@ class ReferencePoint:
 
 #: Lateral displacement (peak-to-peak, mm) and named motion state of the measuring-position
 #: study at 100 r/min, WOB 0, μ 0.2, from the study's own numerical model: Li, Huang, Ni, Yu,
-#: Jiang, Energies 2020, 13, 925, as tabulated in SPEC §7.
+#: Jiang, Energies 2020, 13, 925, as tabulated in docs/model.md, reference studies.
 POSITION_REFERENCE: tuple[ReferencePoint, ...] = (
     ReferencePoint(1.0, 0.70, 0.20, "circular arc swing"),
     ReferencePoint(0.3, 0.49, 0.17, "circular arc swing"),
@@ -280,7 +304,7 @@ def _read_study_file(path: Path) -> Study:
 
 
 def builtin_study(name: str) -> Study:
-    """One of :data:`BUILTIN_STUDIES` (SPEC §7).
+    """One of :data:`BUILTIN_STUDIES` (docs/model.md, reference studies).
 
     >>> builtin_study("rpm").axes
     (('operation.rpm', (100, 300, 500, 700)),)
@@ -501,9 +525,12 @@ def _read_json(path: Path) -> Any:
         return None
 
 
-def _is_finished(directory: Path, digest: str) -> bool:
-    """Whether ``directory`` holds a finished run of the model with ``digest``."""
-    if not (directory / SUMMARY).is_file() or not (directory / RESULT).is_file():
+def _is_finished(directory: Path, digest: str, light: bool = False) -> bool:
+    """Whether ``directory`` holds a finished run of the model with ``digest`` (``light``:
+    a summary-only run, without result.nc)."""
+    if not (directory / SUMMARY).is_file():
+        return False
+    if not light and not (directory / RESULT).is_file():
         return False
     info = _read_json(directory / CASE_FILE)
     if isinstance(info, dict):
@@ -556,23 +583,27 @@ def _error_text(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}\n{''.join(tb[-3:])}".strip()
 
 
-def _run_case_in_dir(model_toml: str, directory: str) -> dict[str, Any]:
+def _run_case_in_dir(model_toml: str, directory: str, light: bool = False) -> dict[str, Any]:
     """Worker task: run one case into ``directory``; return ``{"summary"}`` or ``{"error"}``.
 
-    Top level and fed with TOML text so that it pickles by reference to any process.
+    ``light`` writes only summary.json and model.toml (no result.nc, no figures): what a
+    calibration needs of a case. Top level and fed with TOML text so that it pickles by
+    reference to any process.
     """
     try:
         model = model_from_dict(tomllib.loads(model_toml))
+        if light:
+            return {"summary": run_job(model, directory, figures=False, result=False)}
         return {"summary": run_job(model, directory)}
     except Exception as exc:  # noqa: BLE001 - a case's failure is a value, not a crash
         return {"error": _error_text(exc)}
 
 
-def _run_case_returning_files(model_toml: str) -> dict[str, Any]:
+def _run_case_returning_files(model_toml: str, light: bool = False) -> dict[str, Any]:
     """Dask task for a worker that does not share DIR: run in a scratch folder and return the
     summary and every file's bytes, ``{"summary", "files": {name: bytes}}``."""
     with tempfile.TemporaryDirectory(prefix="bhadyn-case-") as tmp:
-        out = _run_case_in_dir(model_toml, tmp)
+        out = _run_case_in_dir(model_toml, tmp, light)
         if "error" not in out:
             out["files"] = {p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir())}
         return out
@@ -583,6 +614,7 @@ class _Task:
     key: str
     model_toml: str
     directory: Path
+    light: bool = False
 
 
 Outcome = dict[str, Any]
@@ -591,7 +623,7 @@ _Done = Callable[[_Task, Outcome], None]
 
 def _execute_serial(tasks: Sequence[_Task], done: _Done) -> None:
     for task in tasks:
-        done(task, _run_case_in_dir(task.model_toml, str(task.directory)))
+        done(task, _run_case_in_dir(task.model_toml, str(task.directory), task.light))
 
 
 def _execute_pool(tasks: Sequence[_Task], workers: int, done: _Done) -> None:
@@ -604,7 +636,9 @@ def _execute_pool(tasks: Sequence[_Task], workers: int, done: _Done) -> None:
         max_workers=min(workers, len(tasks)), mp_context=multiprocessing.get_context("spawn")
     )
     try:
-        futures = {pool.submit(_run_case_in_dir, t.model_toml, str(t.directory)): t for t in tasks}
+        futures = {
+            pool.submit(_run_case_in_dir, t.model_toml, str(t.directory), t.light): t for t in tasks
+        }
         for fut in as_completed(futures):
             try:
                 outcome = fut.result()
@@ -638,12 +672,15 @@ def _execute_dask(
 
     if shared_filesystem:
         futures = [
-            client.submit(_run_case_in_dir, t.model_toml, str(t.directory.resolve()), pure=False)
+            client.submit(
+                _run_case_in_dir, t.model_toml, str(t.directory.resolve()), t.light, pure=False
+            )
             for t in tasks
         ]
     else:
         futures = [
-            client.submit(_run_case_returning_files, t.model_toml, pure=False) for t in tasks
+            client.submit(_run_case_returning_files, t.model_toml, t.light, pure=False)
+            for t in tasks
         ]
     by_future = dict(zip(futures, tasks, strict=True))
     try:
@@ -736,22 +773,23 @@ def _run_groups(
     client: Any,
     shared_filesystem: bool,
     callback: Callable[[StudyEvent], None] | None,
+    light: bool = False,
 ) -> tuple[dict[Path, str], dict[Path, str]]:
     """Run each digest's model once (unless finished), copy it to its other folders; return
-    how each folder got its result, and the errors."""
+    how each folder got its result, and the errors. ``light``: summary-only cases."""
     how: dict[Path, str] = {}
     errors: dict[Path, str] = {}
     tasks: list[_Task] = []
     for digest, members in groups.items():
         for study, case, d in members:
-            if _is_finished(d, digest):
+            if _is_finished(d, digest, light):
                 how[d] = "skipped"
                 if not (d / CASE_FILE).is_file():
                     _write_case_file(d, case, study.name, _read_json(d / SUMMARY), None)
         if not any(d in how for _, _, d in members):
             _, case, first = members[0]
             _fresh_dir(first)
-            tasks.append(_Task(digest, case.toml, first))
+            tasks.append(_Task(digest, case.toml, first, light))
     total = len(tasks)
     if callback:
         callback(StudyEvent("planned", total=total, skipped=len(how)))
@@ -823,19 +861,28 @@ def _rows(study: Study, cases: Sequence[CaseResult]) -> list[dict[str, Any]]:
         base: dict[str, Any] = {"case": cr.case.id}
         for path, raw in cr.case.values:
             base[path] = _resolved(cr.case.model, path, raw)
-        positions = (cr.summary or {}).get("positions") or [
+        summary = cr.summary or {}
+        positions = summary.get("positions") or [
             {"s_m": float(s)} for s in cr.case.model.numerics.measuring_positions
         ]
+        steady = dict((summary.get("window") or {}).get("steady") or {})
+        if "start_s" not in steady and summary.get("transient_discarded_s") is not None:
+            steady["start_s"] = summary["transient_discarded_s"]  # an older summary.json
         for p in positions:
             row = dict(base)
             row["s_m"] = p.get("s_m")
-            whirl = p.get("whirl") or {}
+            tables = {
+                "whirl": p.get("whirl") or {},
+                "whole_run": p.get("whole_run") or {},
+                "window.steady": steady,
+            }
             for key in CSV_METRICS:
-                if key.startswith("whirl_"):
-                    row[key] = whirl.get(key.removeprefix("whirl_"))
+                if key in CSV_SOURCES:
+                    table, name = CSV_SOURCES[key]
+                    row[key] = tables[table].get(name)
                 else:
                     row[key] = p.get(key)
-            row["status"] = (cr.summary or {}).get("status") or "ERROR"
+            row["status"] = summary.get("status") or "ERROR"
             rows.append(row)
     return rows
 
@@ -935,19 +982,23 @@ def _num(value: Any, fmt: str = ".2f") -> str:
 
 
 def position_reference_markdown(rows: Sequence[dict[str, Any]], model: BHAModel) -> str:
-    """The position study beside the reference table of SPEC §7, as Markdown."""
+    """The position study beside the reference table of docs/model.md, reference studies, as
+    Markdown."""
     from . import __version__
+    from .summary import steady_start
 
     m = model
     lines = [
-        "# Measuring-position study beside the reference (SPEC §7)",
+        "# Measuring-position study beside the reference (docs/model.md, reference studies)",
         "",
         f"Computed by bhadyn {__version__}: model `{m.name}`, {m.operation.rpm:g} r/min, "
         f"WOB {m.operation.wob:g} N, μ {m.wellbore.friction:g}, {m.n_elements} elements, "
         f"{_label(m.solver.revolutions)} revolutions after a {m.operation.ramp_time:g} s ramp "
         f"({_label(m.solver.transient_revolutions)} discarded), dt {m.solver.dt:g} s.",
         "Reference: the study's own numerical model, Li, Huang, Ni, Yu, Jiang, Energies 2020, "
-        "13, 925. Lateral displacement = peak-to-peak range after the transient, mm.",
+        "13, 925. Lateral displacement = peak-to-peak range over the steady window, from "
+        f"t = {steady_start(m):.4g} s (the ramp plus the discarded revolutions) to the end of "
+        "the run, mm; `summary.csv` also has the whole run from rest (`*_whole_mm`).",
         "",
         "| position from bit (m) | X computed | X reference | X ratio | Y computed | "
         "Y reference | Y ratio | state computed | state named |",
@@ -993,12 +1044,13 @@ def _panels(study: Study, cases: Sequence[CaseResult]) -> list[tuple[CaseResult,
 
 def plot_study_trajectories(study: Study, cases: Sequence[CaseResult]) -> Figure:
     """A grid of trajectory panels, one per swept value (per measuring position for a study
-    without axes), each inside its clearance circle, seen from the surface (SPEC §3)."""
+    without axes), each inside its clearance circle, seen from the surface (docs/model.md,
+    conventions)."""
     import numpy as np
 
     from .plot import _figure, plot_trajectory_panel
     from .results import load_result
-    from .summary import transient_time
+    from .summary import transient_time, windows
 
     panels = _panels(study, cases)
     n = max(len(panels), 1)
@@ -1016,18 +1068,27 @@ def plot_study_trajectories(study: Study, cases: Sequence[CaseResult]) -> Figure
         info: dict[str, Any] = next(
             (p for p in (cr.summary or {}).get("positions", []) if abs(p["s_m"] - s) < 1e-9), {}
         )
-        if "x_range_mm" in info:
+        t0 = transient_time(sol)
+        if info.get("x_range_mm") is not None:
             title += f"\nX {info['x_range_mm']:.2f} mm, Y {info['y_range_mm']:.2f} mm"
-            title += f"\n{info.get('state', '')}"
+            title += f"\n{info.get('state') or ''}, t ≥ {t0:.3g} s"
+        elif not windows(sol)["steady"]["measured"]:
+            title += f"\nsteady window t ≥ {t0:.3g} s too short"
         c_mm = float(sol.clearance[node]) * 1e3
-        plot_trajectory_panel(ax, t, x, y, c_mm, transient_time(sol), title)
+        plot_trajectory_panel(ax, t, x, y, c_mm, t0, title, whole_run=True)
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
     fig.suptitle(
-        f"{study.title} — seen from the surface looking downhole, string turning clockwise",
+        f"{study.title} — seen from the surface looking downhole, string turning clockwise\n"
+        "blue: steady window (t ≥ ramp + discarded revolutions, as each panel says), with its "
+        "ranges and state; grey: the whole run from rest (t ≥ 0)",
         fontsize=10,
     )
     return fig
+
+
+def _nan(value: Any) -> float:
+    return math.nan if value is None else float(value)
 
 
 def _numeric(values: Sequence[Any]) -> bool:
@@ -1037,12 +1098,18 @@ def _numeric(values: Sequence[Any]) -> bool:
 def plot_study_ranges(study: Study, rows: Sequence[dict[str, Any]]) -> Figure:
     """X and Y ranges (mm) against the swept parameter: the first axis (or the measuring
     position for a study without axes); one line per value of the other axes. The position
-    study also shows the reference points of SPEC §7."""
+    study also shows the reference points of docs/model.md, reference studies. Solid lines: the
+    steady window (after
+    the start-up transient); dotted, open markers: the whole run from rest."""
+    import numpy as np
+
     from .plot import _figure
 
     fig = _figure(figsize=(9, 3.8), layout="constrained")
     ax_x, ax_y = fig.subplots(1, 2)
-    good = [r for r in rows if r.get("x_range_mm") is not None]
+    good = [
+        r for r in rows if r.get("x_range_mm") is not None or r.get("x_range_whole_mm") is not None
+    ]
     if study.axes:
         xkey = study.axis_paths[0]
         others = study.axis_paths[1:]
@@ -1066,7 +1133,20 @@ def plot_study_ranges(study: Study, rows: Sequence[dict[str, Any]]) -> Figure:
         xs = [cats.index(_label(r[xkey])) if categorical else r[xkey] for r in rs]
         label = ", ".join(f"{o.rsplit('.', 1)[-1]} = {k}" for o, k in zip(others, key, strict=True))
         for ax, metric in ((ax_x, "x_range_mm"), (ax_y, "y_range_mm")):
-            ax.plot(xs, [r[metric] for r in rs], f"C{i}o-", label=label or "computed")
+            whole = metric.replace("_range_mm", "_range_whole_mm")
+            steady_ys = [_nan(r.get(metric)) for r in rs]
+            whole_ys = [_nan(r.get(whole)) for r in rs]
+            name = f"{label}, " if label else ""
+            ax.plot(xs, steady_ys, f"C{i}o-", label=f"{name}steady window")
+            if any(math.isfinite(v) for v in whole_ys):
+                ax.plot(
+                    xs,
+                    whole_ys,
+                    f"C{i}o:",
+                    mfc="none",
+                    alpha=0.6,
+                    label=f"{name}whole run from rest",
+                )
     if not study.axes:
         for ax, attr in ((ax_x, "x_range_mm"), (ax_y, "y_range_mm")):
             ref = sorted(POSITION_REFERENCE, key=lambda p: p.s_m)
@@ -1080,11 +1160,18 @@ def plot_study_ranges(study: Study, rows: Sequence[dict[str, Any]]) -> Figure:
         ax.set_xlabel(xlabel)
         ax.set_ylabel(f"{name} range (peak-to-peak) [mm]")
         # From zero, with headroom: a flat trend must look flat, not fill the axes.
-        top = max((line.get_ydata().max() for line in ax.get_lines()), default=1.0)
+        top = max(
+            (float(np.nanmax(line.get_ydata(), initial=0.0)) for line in ax.get_lines()),
+            default=1.0,
+        )
         ax.set_ylim(0, 1.15 * float(top) if top > 0 else 1.0)
         ax.grid(alpha=0.3)
         if categorical:
             ax.set_xticks(range(len(cats)), cats)
         ax.legend(fontsize=8)
-    fig.suptitle(f"{study.title}: lateral displacement", fontsize=10)
+    fig.suptitle(
+        f"{study.title}: lateral displacement over the steady window (after the ramp and the "
+        "discarded revolutions) and over the whole run from rest",
+        fontsize=10,
+    )
     return fig
