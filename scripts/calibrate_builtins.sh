@@ -14,6 +14,6 @@ for name in $models; do
     --set bows.1.shape=half_sine --set bows.1.start=0.7 --set bows.1.end=1.3 \
     --set 'bows.0.amplitude="0.4 mm"' --set 'bows.1.amplitude="1.0 mm"' \
     --fit "bows.0.amplitude=0:1.5 mm" --fit "bows.1.amplitude=0:1.5 mm" \
-    --fit "bows.1.phase=-3.14159:3.14159" --fit "bows.0.end=0.3:0.8" \
-    --max-iterations 10
+    --fit "bows.1.phase=-3.14159:3.14159" \
+    --max-iterations 4
 done

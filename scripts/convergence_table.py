@@ -1,6 +1,7 @@
 """Convergence and sensitivity tables of the base case (issue 3, "How it is verified").
 
-Runs the laboratory rig at the docs/model.md, reference studies base case (100 r/min, WOB 0, μ 0.2) for the start-up
+Runs the laboratory rig at the base case of the published studies (100 r/min, WOB 0, μ 0.2)
+for the start-up
 ramp plus ``--revolutions`` turns, discards the first half of the record, and prints Markdown
 tables of the peak-to-peak x and y ranges (mm) at 1.0 m and 0.3 m from the bit for
 
@@ -61,7 +62,7 @@ STUDIES: list[tuple[str, str, list[str]]] = [
 
 def run_case(override: str | None, revolutions: float) -> dict:
     """One base-case run; ranges in mm at POSITIONS."""
-    model = load_model(None, [override] if override else [])
+    model = load_model("lab-rig", [override] if override else [])
     duration = model.operation.ramp_time + revolutions * 60.0 / model.operation.rpm
     start = time.perf_counter()
     sol = simulate(model, duration=duration, output_interval=OUTPUT_INTERVAL)

@@ -6,9 +6,9 @@ hold the same checks with tolerances). Regenerate docs/verification.md with::
 
     python scripts/verification_table.py > docs/verification.md
 
-Models: a uniform 5 mm × 2 m PMMA rod (the rig's collar, docs/model.md, the rig) in free-standing modal
+Models: a uniform 5 mm × 2 m PMMA rod (the rig's collar, docs/model.md) in free-standing modal
 analysis (``wall=False``, 0 r/min, 40 elements) and the laboratory rig itself
-(``default_model()``, 200 elements, contact stiffness 5e7 N/m²) for the static sag onto the wall.
+(``load_model("lab-rig")``, 200 elements, contact stiffness 5e7 N/m²) for the static sag onto the wall.
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ def rows() -> list[tuple[str, float, float]]:
 
     # Static sag of the rig onto the wall (closed forms in tests/test_static.py).
     res = solve_static(
-        load_model(None, {"numerics.elements": N_STATIC, "wellbore.contact_stiffness": KC})
+        load_model("lab-rig", {"numerics.elements": N_STATIC, "wellbore.contact_stiffness": KC})
     )
     a_pin, a_clamp = (24 * EI * C / W) ** 0.25, (72 * EI * C / W) ** 0.25
     out.append(("pinned bit: suspended length (24EIc/w)^¼, m", a_pin, res.touchdown_from_bit))
@@ -138,8 +138,8 @@ def main() -> None:
         "the same checks, with tolerances and the derivations of the closed forms, are in "
         "`tests/test_modal.py`, `tests/test_static.py` and `tests/test_elements.py`.",
         "",
-        f"Modal rows: uniform 5 mm × 2 m PMMA rod (docs/model.md, the rig collar), {N_MODAL} elements, no wall, "
-        "0 r/min. Static rows: the laboratory rig (`default_model()`), "
+        f"Modal rows: uniform 5 mm × 2 m PMMA rod (docs/model.md), {N_MODAL} elements, no wall, "
+        "0 r/min. Static rows: the laboratory rig (`load_model("lab-rig")`), "
         f"{N_STATIC} elements, contact stiffness {KC:g} N/m²; the penalty wall smears the "
         "touchdown point over the foundation length "
         f"(4EI/k_c)^¼ = {(4 * EI / KC) ** 0.25 * 1e3:.1f} mm.",

@@ -40,7 +40,7 @@ RPM_M, RPM_P = 100.0, 25.0
 def lab():
     # The rig without its calibrated eccentricity (the field file has none): the groups below
     # were derived by hand for a pair without eccentricity.
-    return load_model(None, {"eccentricity.magnitude": 0.0})
+    return load_model("lab-rig", {"eccentricity.magnitude": 0.0})
 
 
 @pytest.fixture(scope="module")

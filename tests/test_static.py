@@ -140,7 +140,7 @@ def test_sign_convention_of_the_sag(stiff):
 
 
 def test_default_model_reproduces_docstring_example():
-    res = solve_static(load_model(None))
+    res = solve_static(load_model("lab-rig"))
     # Default k_c = 5e4 N/m² (λ = 52 mm): the touchdown still lies within 2λ of the closed form.
     assert abs(res.touchdown_from_bit - A_PIN) < 2 * (4 * EI / 5e4) ** 0.25 + 0.02
 
@@ -168,7 +168,7 @@ def test_result_independent_of_the_mesh(stiff):
     """Contact stiffness is per unit length (× tributary length), so halving the mesh changes
     the reactions only by the touchdown smearing: < 0.5 %."""
     coarse = solve_static(
-        load_model(None, {"numerics.elements": 100, "wellbore.contact_stiffness": 5e6})
+        load_model("lab-rig", {"numerics.elements": 100, "wellbore.contact_stiffness": 5e6})
     )
     for name in ("bit", "top"):
         assert_allclose(

@@ -225,6 +225,8 @@ def test_summary_csv_columns_and_rows(serial_run: tuple[Path, Any]) -> None:
         "s_m",
         "x_range_mm",
         "y_range_mm",
+        "x_range_whole_mm",
+        "y_range_whole_mm",
         "x_mean_mm",
         "y_mean_mm",
         "contact_fraction",
@@ -233,6 +235,9 @@ def test_summary_csv_columns_and_rows(serial_run: tuple[Path, Any]) -> None:
         "whirl_direction",
         "whirl_forward_backward_ratio",
         "state",
+        "state_whole",
+        "steady_start_s",
+        "steady_end_s",
         "status",
     ]
     rows = _csv(out)
@@ -246,6 +251,8 @@ def test_summary_csv_columns_and_rows(serial_run: tuple[Path, Any]) -> None:
     pos = summary["positions"][1]
     # The CSV carries summary.json's numbers unchanged (csv writes repr of a float).
     assert float(rows[3]["x_range_mm"]) == pos["x_range_mm"]
+    assert float(rows[3]["x_range_whole_mm"]) == pos["whole_run"]["x_range_mm"]
+    assert float(rows[3]["steady_start_s"]) == summary["window"]["steady"]["start_s"]
     assert rows[3]["whirl_direction"] == pos["whirl"]["direction"]
     assert rows[3]["state"] == pos["state"]
 

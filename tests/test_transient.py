@@ -48,7 +48,7 @@ LINEAR_UNDAMPED = [
 
 
 def _rig(*overrides: str, elements: int = 20):
-    return load_model(None, [f"numerics.elements={elements}", *overrides])
+    return load_model("lab-rig", [f"numerics.elements={elements}", *overrides])
 
 
 def _full_states(sol: Solution) -> tuple[np.ndarray, np.ndarray]:
@@ -361,7 +361,7 @@ def base_case_ranges(*overrides: str, revolutions: float = 3.0) -> tuple[dict, d
     1.0 m and 0.3 m of the docs/model.md, reference studies base case (100 r/min, WOB 0, μ 0.2),
     and the run's stats.
     The run lasts the start-up ramp plus ``revolutions`` turns."""
-    model = load_model(None, list(overrides))
+    model = load_model("lab-rig", list(overrides))
     duration = model.operation.ramp_time + revolutions * 60.0 / model.operation.rpm
     sol = simulate(model, duration=duration)
     assert sol.status is Status.SUCCESS, sol.message

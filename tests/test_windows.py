@@ -96,9 +96,7 @@ def test_both_windows_in_summary_json(job: tuple[Path, Any, dict[str, Any]]) -> 
         assert set(POSITION_METRICS) <= set(p)
         assert set(POSITION_METRICS) <= set(p["whole_run"])
         assert p["state"] and p["whole_run"]["state"]
-        assert p["measures"]["duration_s"] == pytest.approx(
-            DURATION - steady["start_s"], abs=0.01
-        )
+        assert p["measures"]["duration_s"] == pytest.approx(DURATION - steady["start_s"], abs=0.01)
         assert p["whole_run"]["measures"]["duration_s"] == pytest.approx(DURATION)
 
 

@@ -360,15 +360,23 @@ def classify_cmd(
                 raise _fail(f"--position {p} m is outside the string (0 to {sol.s[-1]:g} m)", 2)
             t, x, y = sol.trajectory(p)
             node = int(abs(sol.s - p).argmin())
-            met = trajectory_metrics(
-                t,
-                x,
-                y,
-                clearance=float(sol.clearance[node]),
-                rpm=sol.model.operation.rpm,
-                transient=transient if transient is not None else transient_time(sol),
-                contact=sol.contact_force[:, node] > 0,
-            )
+            discard = transient if transient is not None else transient_time(sol)
+            try:
+                met = trajectory_metrics(
+                    t,
+                    x,
+                    y,
+                    clearance=float(sol.clearance[node]),
+                    rpm=sol.model.operation.rpm,
+                    transient=discard,
+                    contact=sol.contact_force[:, node] > 0,
+                )
+            except ValueError as exc:
+                raise _fail(
+                    f"{file}: {exc} (the steady window starts at {discard:g} s; the run ends at "
+                    f"{float(t[-1]):g} s; give --transient S to measure from another time)",
+                    2,
+                ) from None
             verdicts.append((p, met, classify(met)))
     if as_json:
         _json(

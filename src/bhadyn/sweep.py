@@ -1070,8 +1070,8 @@ def plot_study_trajectories(study: Study, cases: Sequence[CaseResult]) -> Figure
         )
         t0 = transient_time(sol)
         if info.get("x_range_mm") is not None:
-            title += f"\nX {info['x_range_mm']:.2f} mm, Y {info['y_range_mm']:.2f} mm"
-            title += f"\n{info.get('state') or ''}, t ≥ {t0:.3g} s"
+            title += f"\nsteady t ≥ {t0:.3g} s: X {info['x_range_mm']:.2f}, "
+            title += f"Y {info['y_range_mm']:.2f} mm\n{info.get('state') or ''}"
         elif not windows(sol)["steady"]["measured"]:
             title += f"\nsteady window t ≥ {t0:.3g} s too short"
         c_mm = float(sol.clearance[node]) * 1e3
@@ -1080,8 +1080,8 @@ def plot_study_trajectories(study: Study, cases: Sequence[CaseResult]) -> Figure
         ax.set_visible(False)
     fig.suptitle(
         f"{study.title} — seen from the surface looking downhole, string turning clockwise\n"
-        "blue: steady window (t ≥ ramp + discarded revolutions, as each panel says), with its "
-        "ranges and state; grey: the whole run from rest (t ≥ 0)",
+        "blue: the steady window (after the ramp and the discarded revolutions)\n"
+        "grey: the whole run from rest (t ≥ 0)",
         fontsize=10,
     )
     return fig
@@ -1170,8 +1170,8 @@ def plot_study_ranges(study: Study, rows: Sequence[dict[str, Any]]) -> Figure:
             ax.set_xticks(range(len(cats)), cats)
         ax.legend(fontsize=8)
     fig.suptitle(
-        f"{study.title}: lateral displacement over the steady window (after the ramp and the "
-        "discarded revolutions) and over the whole run from rest",
+        f"{study.title}: lateral displacement\nsolid: steady window (after the ramp and the "
+        "discarded revolutions); dotted: whole run from rest",
         fontsize=10,
     )
     return fig
