@@ -1,19 +1,41 @@
 #!/usr/bin/env bash
-# Regenerate the two calibrated built-in models (li2020-model, li2020-rig) from the published
-# position tables: two half-sine bows (one over the bit span, one in the middle of the collar)
-# whose amplitudes, the second one's phase and the first one's extent are fitted.
-# Usage: scripts/calibrate_builtins.sh OUTDIR [model ...]   (then copy OUTDIR/<model>/model.toml
-# to src/bhadyn/data/models/<model>.toml)
+# Regenerate the two calibrated built-in models from the published position tables of
+# Li et al. (2020): li2020-model (the study's numerical model) and li2020-rig (the rig's
+# laser measurements). Each collar gets three small half-sine bows that turn with it; the
+# bows' spans are chosen (docs/calibration.md), their amplitudes and phases are fitted.
+# Afterwards copy OUT/<model>/model.toml to src/bhadyn/data/models/<model>.toml.
+#
+# Usage: scripts/calibrate_builtins.sh OUT [model ...]   (default: both; $WORKERS processes)
 set -euo pipefail
 out=${1:-calibration}
 shift || true
 models=${*:-li2020-model li2020-rig}
 for name in $models; do
-  bhadyn calibrate "$name" --out "$out/$name" \
-    --set bows.0.shape=half_sine --set bows.0.start=0 --set bows.0.end=0.5 \
-    --set bows.1.shape=half_sine --set bows.1.start=0.7 --set bows.1.end=1.3 \
-    --set 'bows.0.amplitude="0.4 mm"' --set 'bows.1.amplitude="1.0 mm"' \
-    --fit "bows.0.amplitude=0:1.5 mm" --fit "bows.1.amplitude=0:1.5 mm" \
-    --fit "bows.1.phase=-3.14159:3.14159" \
-    --max-iterations 4
+  case $name in
+    li2020-model)
+      # the study's model: its arc swings ride the wall at 0.3 and 1.0 m, so the middle bow
+      # is long (0.7-1.3 m); the near-bit orbits ("8", dot) come from two bows over the
+      # bit span whose relative phase is fitted
+      shapes=(--set bows.0.shape=half_sine --set bows.0.start=0 --set bows.0.end=0.25
+              --set bows.1.shape=half_sine --set bows.1.start=0 --set bows.1.end=0.5
+              --set bows.2.shape=half_sine --set bows.2.start=0.7 --set bows.2.end=1.3
+              --set 'bows.0.amplitude="0.15 mm"' --set 'bows.0.phase=1.5708'
+              --set 'bows.1.amplitude="0.3 mm"' --set 'bows.2.amplitude="1.0 mm"')
+      fits=(--fit "bows.0.amplitude=0:0.6 mm" --fit "bows.0.phase=-3.14159:3.14159"
+            --fit "bows.1.amplitude=0:1.0 mm" --fit "bows.2.amplitude=0:1.5 mm") ;;
+    li2020-rig)
+      # the rig's rod: rounder, larger orbits everywhere; a short middle bow (0.85-1.15 m)
+      # lifts the collar off the wall at 1.0 m
+      shapes=(--set bows.0.shape=half_sine --set bows.0.start=0 --set bows.0.end=0.25
+              --set bows.1.shape=half_sine --set bows.1.start=0.1 --set bows.1.end=0.4
+              --set bows.2.shape=half_sine --set bows.2.start=0.85 --set bows.2.end=1.15
+              --set 'bows.0.amplitude="0.3 mm"' --set 'bows.1.amplitude="0.6 mm"'
+              --set 'bows.2.amplitude="1.0 mm"')
+      fits=(--fit "bows.0.amplitude=0:1.0 mm" --fit "bows.1.amplitude=0:1.0 mm"
+            --fit "bows.2.amplitude=0:1.5 mm"
+            --fit "bows.1.phase=-3.14159:3.14159" --fit "bows.2.phase=-3.14159:3.14159") ;;
+    *) echo "unknown model $name" >&2; exit 2 ;;
+  esac
+  bhadyn calibrate "$name" --out "$out/$name" --workers "${WORKERS:-2}" \
+    "${shapes[@]}" "${fits[@]}" --max-iterations 10
 done

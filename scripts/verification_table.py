@@ -8,7 +8,8 @@ hold the same checks with tolerances). Regenerate docs/verification.md with::
 
 Models: a uniform 5 mm × 2 m PMMA rod (the rig's collar, docs/model.md) in free-standing modal
 analysis (``wall=False``, 0 r/min, 40 elements) and the laboratory rig itself
-(``load_model("lab-rig")``, 200 elements, contact stiffness 5e7 N/m²) for the static sag onto the wall.
+(``load_model("lab-rig")``, 200 elements, contact stiffness 5e7 N/m²) for the static sag onto
+the wall.
 """
 
 from __future__ import annotations
@@ -139,7 +140,7 @@ def main() -> None:
         "`tests/test_modal.py`, `tests/test_static.py` and `tests/test_elements.py`.",
         "",
         f"Modal rows: uniform 5 mm × 2 m PMMA rod (docs/model.md), {N_MODAL} elements, no wall, "
-        "0 r/min. Static rows: the laboratory rig (`load_model("lab-rig")`), "
+        "0 r/min. Static rows: the straight laboratory rig (`lab-rig`), "
         f"{N_STATIC} elements, contact stiffness {KC:g} N/m²; the penalty wall smears the "
         "touchdown point over the foundation length "
         f"(4EI/k_c)^¼ = {(4 * EI / KC) ** 0.25 * 1e3:.1f} mm.",

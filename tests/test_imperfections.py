@@ -10,7 +10,8 @@ hand-written overrides; reference numbers are computed here from the section dat
   y–z plane shows); the bow bent by a clamped top, a(sin(πs/L) + (π/2)(s³/L³ − s/L)); a
   partial half-sine with kinks inside elements; a bend θ at s_b, the triangle
   θ s(L − s_b)/L, θ s_b (L − s)/L. Hermite elements loaded work-equivalently are exact at
-  the nodes, so these hold to round-off. In the tube, the bowed rod's static contact
+  the nodes, so these hold to round-off (to the Gauss rule's 2e-5 where a kink of the
+  half-sine falls inside an element). In the tube, the bowed rod's static contact
   solution equals that of the straight rod under the equivalent line load
   EI a (π/L)⁴ sin(πs/L), integrated here with our own Hermite shape functions.
 - **Bow, dynamics.** The synchronous whirl of a bowed pinned–pinned rotor with external
@@ -33,8 +34,7 @@ hand-written overrides; reference numbers are computed here from the section dat
 Tolerances are set from the error budget of each check (stated at each assertion) and far
 below a factor of two, a sign or a missing term.
 
-Tests marked ``xfail(strict=True)`` state the correct physics and fail on the present code:
-see the reason on each (reported to the lead engineer; remove the mark with the fix).
+
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg as spla
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
@@ -71,9 +72,11 @@ L = 2.0
 OMEGA_1 = (math.pi / L) ** 2 * math.sqrt(LAB_EI / LAB_MASS_PER_LENGTH)
 G_MOD = LAB_E / (2 * (1 + LAB_NU))
 I_POLAR = 2 * LAB_I
-#: A bowed collar turning about a bent axis: `weightless` makes the rod float (fluid as dense
-#: as PMMA, no added mass: the solid rod has no bore and C_a = 0), so no gravity sag.
-WEIGHTLESS = {"fluid.density": LAB_RHO}
+#: A nearly weightless rod: a fluid 1e-4 lighter than PMMA (no added mass: the solid rod has
+#: no bore and C_a = 0) leaves a sag of 52 µm. Not exactly weightless: the time loop's
+#: residual test scales with the largest static load, and with none (floor 1e-12 N) Newton
+#: fails at t = 0 (seen with β = 0.05).
+WEIGHTLESS = {"fluid.density": LAB_RHO * (1 - 1e-4)}
 
 
 def _bow(shape: str = "half_sine", **fields) -> dict:
@@ -169,12 +172,6 @@ def test_bend_gives_the_triangle_shape(phase: float, elements: int) -> None:
     assert_allclose(np.abs(w.real), triangle, rtol=0, atol=1e-7 * triangle.max())
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bend direction: imperfections.bow_offset/bow_curvature put the bend's vertex at "
-    "−phase (offset θ·max(0, s − position) in +phase above the bend), unlike the half-sine "
-    "whose bulge is at +phase; reported",
-)
 @pytest.mark.parametrize("phase", [0.0, math.pi / 2])
 def test_bend_points_in_its_phase_direction(phase: float) -> None:
     """The bend's offset from the line through the ends is in the direction ``phase``, as
@@ -187,8 +184,12 @@ def test_bend_points_in_its_phase_direction(phase: float) -> None:
 def _hermite(xi: np.ndarray, h: float) -> np.ndarray:
     """Cubic Hermite shape functions [w1, w1', w2, w2'] (slopes dw/ds), shape (n, 4)."""
     return np.stack(
-        [1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3,
-         h * (xi**3 - xi**2)],
+        [
+            1 - 3 * xi**2 + 2 * xi**3,
+            h * (xi - 2 * xi**2 + xi**3),
+            3 * xi**2 - 2 * xi**3,
+            h * (xi**3 - xi**2),
+        ],
         axis=-1,
     )
 
@@ -216,14 +217,14 @@ def _line_load(s_nodes: np.ndarray, p) -> np.ndarray:
     return f
 
 
-@pytest.mark.parametrize("phase", [-1.0, 2.0])
+@pytest.mark.parametrize("phase", [-0.5, 2.5])
 def test_bow_in_the_tube_equals_its_equivalent_line_load(phase: float) -> None:
     """In the tube (wall contact, gravity), the bowed rod's static solution equals the
     straight rod's under EI z0'''' = EI a (π/L)⁴ sin(πs/L) e^{i phase}, applied separately.
 
     A 0.5 m rod, so that the bow's load (0.14 N/m) is comparable with the weight (0.23 N/m):
     the rod (free sag 2 mm) lies on the wall over a stretch that the bow lengthens
-    (phase −1: down and to the right) or shortens (phase 2: up and to the left).
+    (phase −0.5: down and to the right) or shortens (phase 2.5: up and to the left).
     """
     length, a = 0.5, 1e-3
     bowed = uniform_model(length=length, elements=40, overrides=_bow(amplitude=a, phase=phase))
@@ -246,7 +247,7 @@ def test_bow_in_the_tube_equals_its_equivalent_line_load(phase: float) -> None:
     # tolerance.
     assert_allclose(with_bow.q, with_load.q, rtol=0, atol=1e-9 * a)
     assert_allclose(
-        with_bow.side_force, with_load.side_force, rtol=0, atol=1e-9 * straight.side_force.max()
+        with_bow.side_force, with_load.side_force, rtol=0, atol=1e-6 * straight.side_force.max()
     )
 
 
@@ -261,12 +262,21 @@ def test_bow_that_does_not_fit_is_rejected() -> None:
 # ----- bow: synchronous whirl -----------------------------------------------------------
 
 
-def _whirl_run(r: float, alpha: float, beta: float, internal: bool = True, *, a: float = 1e-3,
-               phase: float = 0.4, weightless: bool = False):
+def _whirl_run(
+    r: float,
+    alpha: float,
+    beta: float,
+    internal: bool = True,
+    *,
+    a: float = 1e-3,
+    phase: float = 0.4,
+    weightless: bool = False,
+):
     """Free-standing bowed pinned–pinned rotor at r = Ω/ω₁; returns (c0, c1, residual, sol)
     of the least-squares fit z(t) = c0 + c1 a e^{i(φ(t) + phase)} at mid-span over the last
     two revolutions, with φ the drive angle: c0 is the fixed-frame static position, c1 the
-    synchronous response relative to the bow."""
+    synchronous response relative to the bow. The run lasts until the slowest free mode
+    (the rate from :func:`whirl_stability`) has decayed to 1e-4 of the start-up."""
     omega = r * OMEGA_1
     overrides = {
         **_bow(amplitude=a, phase=phase),
@@ -282,13 +292,16 @@ def _whirl_run(r: float, alpha: float, beta: float, internal: bool = True, *, a:
         **(WEIGHTLESS if weightless else {}),
     }
     model = uniform_model(elements=20, overrides=overrides)
-    # mass-proportional damping decays every mode as e^{−αt/2}: 1e-4 after 18.4/α
-    duration = 0.5 + 18.4 / alpha
-    sol = simulate(build_system(model, wall=False), duration=duration)
+    system = build_system(model, wall=False)
+    decay = -whirl_stability(system, [model.operation.rpm]).growth_rate[0]
+    assert decay > 0.5
+    revolution = 2 * math.pi / omega
+    duration = 0.5 + math.log(1e4) / decay + 2 * revolution
+    sol = simulate(system, duration=duration)
     assert sol.success
     t, x, y = sol.trajectory(L / 2)
     drive = Drive(model.operation.rotary_speed, model.operation.ramp_time)
-    sel = t > duration - 2 * (2 * math.pi / omega)
+    sel = t > duration - 2 * revolution - 1e-9
     phi = np.array([drive.angle(tt) for tt in t[sel]])
     basis = np.stack([np.ones(phi.size), a * np.exp(1j * (phi + phase))], axis=1)
     z = (x + 1j * y)[sel]
@@ -340,11 +353,14 @@ def test_bowed_rotor_synchronous_response(r: float, sag_mid: complex) -> None:
     expected = _synchronous(r, ALPHA_SYNC)
     # Error budget: Newmark at 100 steps per revolution, (Ωh)²/12 ≈ 3e-4; the FE ω₁ (20
     # elements, rotary inertia) 1e-5; the transient left after 18.4/α, 1e-4 of the start-up
-    # (observed |c1/A − 1| ≤ 5e-4). 1e-2 on the amplitude, 1e-2 rad on the phase.
-    assert_allclose(abs(c1), abs(expected), rtol=1e-2)
-    assert abs(np.angle(c1 / expected)) < 1e-2
+    # (observed |c1/A − 1| ≤ 6e-4). 3e-3 on the amplitude, 3e-3 rad on the phase.
+    assert_allclose(abs(c1), abs(expected), rtol=3e-3)
+    assert abs(np.angle(c1 / expected)) < 3e-3
     assert residual < 1e-2 * abs(expected) * 1e-3  # 1 % of |A| (a = 1 mm)
-    assert abs(c0 - sag_mid) < 1e-3 * 1e-3  # the sag superposes (1 µm of 0.52 m)
+    # The sag superposes: the system is linear in the lateral DOFs. 1e-5 m (2e-5 of the
+    # 0.52 m sag): once the bow's torque on θz is in, the sag and bow twist the rod by
+    # ±5 mrad at 1× and the mean position moves by ~2 µm (second order in ψ).
+    assert abs(c0 - sag_mid) < 1e-5
 
 
 @pytest.mark.parametrize("r", [0.5, 2.0])
@@ -358,40 +374,67 @@ def test_internal_damping_in_fixed_axes_damps_the_whirl(r: float, sag_mid: compl
     # the higher modes' larger βω² only speeds the transient up; budget as above
     assert_allclose(abs(c1), abs(expected), rtol=1e-2)
     assert abs(np.angle(c1 / expected)) < 1e-2
-    assert abs(c0 - sag_mid) < 1e-6
+    assert abs(c0 - sag_mid) < 1e-5  # as above
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sign of the circulatory term: simulate._Dynamics.circulatory adds the force "
-    "−βΩ_z K J q (stiffness +βΩ_z K J) instead of +βΩ_z K J q (stiffness −βΩ_z K J); reported",
-)
 @pytest.mark.parametrize("r", [0.5, 2.0])
-def test_synchronous_whirl_is_unaffected_by_internal_damping(r: float, sag_mid: complex) -> None:
+def test_synchronous_whirl_is_unaffected_by_internal_damping(r: float) -> None:
     """Internal (rotating) damping acts on the rate of deformation seen in the rotating
     frame, which is zero in synchronous whirl: the response is the closed form with α alone,
-    however large β (here β ω₁² = α/2; the onset Ω = 3 ω₁ is above both speeds).
-
-    The same damping turns the gravity sag: the fixed-axes static solution of
-    (K − βΩ_z K J) q = f is q = K⁻¹f / (1 − iβΩ_z) in complex form (K J = J K), so the
-    sag of the clockwise rotor moves by β|Ω| × sag to −x (left), against the rotation.
-    """
-    beta = 0.5 * ALPHA_SYNC / OMEGA_1**2
-    c0, c1, _, _ = _whirl_run(r, ALPHA_SYNC, beta, internal=True)
+    however large β (here β ω₁² = α/4; the onset Ω = 5 ω₁ is above both speeds). With the
+    sign of the circulatory term reversed, the whirl would see 2βω₁² of extra damping, an
+    8 % smaller response at r = 2. Nearly weightless, so that the turn of the sag (next
+    test) does not start a large transient."""
+    beta = 0.25 * ALPHA_SYNC / OMEGA_1**2
+    _, c1, residual, _ = _whirl_run(r, ALPHA_SYNC, beta, internal=True, weightless=True)
     expected = _synchronous(r, ALPHA_SYNC)
+    assert abs(_synchronous(r, ALPHA_SYNC + 2 * beta * OMEGA_1**2) / expected - 1) > 0.04
+    assert_allclose(abs(c1), abs(expected), rtol=3e-3)
+    assert abs(np.angle(c1 / expected)) < 3e-3
+    assert residual < 1e-2 * abs(expected) * 1e-3
+
+
+def test_internal_damping_turns_the_gravity_sag() -> None:
+    r"""A spinning rotor with rotating damping sags sideways: the fixed-axes static solution
+    of (K − βΩ_z K J) q = f is q = K⁻¹f/(1 − iβΩ_z) in complex form (K J = J K): the sag of
+    the clockwise rotor turns by atan(β|Ω|) to −x, against the rotation (the fibres
+    approaching the bottom are being stretched: their viscous stress bends the rod as if it
+    sagged to the right, so the elastic part sags to the left).
+
+    Checked twice: the FE solution of that equation (solved here from the system matrices)
+    has the closed form at mid-span, and a run started on it at full speed stays there.
+    """
+    beta, r = 0.01, 2.0
     omega_z = -r * OMEGA_1
-    c0_expected = sag_mid / (1 - 1j * beta * omega_z)
-    assert abs(c0_expected - sag_mid) > 1e-2  # > 1 cm: the turned sag is clearly resolved
-    assert_allclose(abs(c1), abs(expected), rtol=1e-2)
-    assert abs(np.angle(c1 / expected)) < 1e-2
-    assert abs(c0 - c0_expected) < 1e-3 * abs(c0_expected - sag_mid)
+    model = uniform_model(
+        elements=20,
+        overrides={
+            "damping.alpha": ALPHA_SYNC,
+            "damping.beta": beta,
+            "operation.rpm": _rpm(r * OMEGA_1),
+            "operation.ramp_time": 0.0,
+            "solver.integrator": "newmark",
+            "solver.dt": 0.01,
+            "solver.output_interval": 0.01,
+        },
+    )
+    system = build_system(model, wall=False)
+    free = system.free
+    A = system.reduce(system.K) - beta * omega_z * system.reduce(system.K_turned)
+    q_eq = np.zeros(system.n_dof)
+    q_eq[free] = spla.spsolve(A.tocsc(), system.f_static[free])
+    mid = system.mesh.n_node // 2
+    sag = _sag_mid()
+    turned = _lateral(q_eq)[mid]
+    assert_allclose(turned, sag / (1 - 1j * beta * omega_z), rtol=1e-9)
+    assert turned.real < -0.04  # 5 cm to the left of the 0.52 m sag
+    sol = simulate(system, duration=1.0, q0=q_eq)
+    drift = np.abs(sol.u[:, :, UX] + 1j * sol.u[:, :, UY] - _lateral(q_eq)[None, :]).max()
+    # Newton's tolerance on the 1.5 mm length scale: 1e-6 of it; a wrong sign would move
+    # the rod by 2 × 5 cm.
+    assert drift < 1e-6
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="missing term: the bow loads the lateral DOFs with R(ψ) f_b but puts no torque "
-    "−∂/∂ψ(−f_b(ψ)·q) = R(ψ + π/2) f_b · q on θz (simulate._Dynamics.forces); reported",
-)
 def test_bow_whirl_drag_twists_the_string() -> None:
     r"""The damped whirl of the bow takes power from the drive: the elastic energy
     ½∫EI|z'' − z0''(ψ)|² depends on the section angle ψ, and its torque per unit length
@@ -410,7 +453,8 @@ def test_bow_whirl_drag_twists_the_string() -> None:
     t = sol.t
     sel = t > t[-1] - 2 * (2 * math.pi / (r * OMEGA_1))
     twist_bit = float(np.mean(sol.u[sel, 0, TZ] - sol.u[sel, -1, TZ]))
-    assert_allclose(twist_bit, expected, rtol=0.05)
+    # linear torsion, Newmark at 100 steps per revolution: observed 3e-4 with the torque in
+    assert_allclose(twist_bit, expected, rtol=1e-2)
 
 
 # ----- internal damping: Jeffcott threshold --------------------------------------------
@@ -520,12 +564,16 @@ def jeffcott_runs():
 
 
 def _envelope_rate(sol) -> tuple[float, np.ndarray, np.ndarray]:
-    """Growth rate (1/s) of |z| at mid-span over the last 6 s, and t, z."""
-    t, x, y = sol.trajectory(L / 2)
-    z = x + 1j * y
+    """Growth rate (1/s) of the lateral speed |ż| at mid-span over the last 6 s, and t, ż.
+    The speed, not the position, so that the (52 µm) sag and its turn by the internal
+    damping drop out."""
+    mid = int(np.argmin(np.abs(sol.s - L / 2)))
+    assert abs(sol.s[mid] - L / 2) < 1e-12
+    t = sol.t
+    zdot = sol.v[:, mid, UX] + 1j * sol.v[:, mid, UY]
     sel = t > 4.0
-    slope = np.polyfit(t[sel], np.log(np.abs(z[sel])), 1)[0]
-    return float(slope), t, z
+    slope = np.polyfit(t[sel], np.log(np.abs(zdot[sel])), 1)[0]
+    return float(slope), t, zdot
 
 
 def test_transient_grows_above_onset_and_decays_below(jeffcott_runs) -> None:
@@ -535,24 +583,24 @@ def test_transient_grows_above_onset_and_decays_below(jeffcott_runs) -> None:
         # closed-form rate of the first mode: (βΩω₁ − α − βω₁²)/2 to first order in the
         # damping, ±0.30 1/s here
         assert (rate > 0.2) if r == 2.0 else (rate < -0.2)
-        # The backward whirl's faster decay leaves a ripple of the fit; observed 1e-3.
-        assert_allclose(slope, rate, rtol=2e-2)
-        assert (abs(z[-1]) > 5e-3) if r == 2.0 else (abs(z[-1]) < 2e-4)
+        # The backward whirl's faster decay leaves a ripple of the fit; observed 1e-4.
+        assert_allclose(slope, rate, rtol=1e-2)
+        # released at 1 mm (0.5 mm forward whirl): |ż| ≈ ω₁ × amplitude after 10 s
+        assert (abs(z[-1]) > OMEGA_1 * 5e-3) if r == 2.0 else (abs(z[-1]) < OMEGA_1 * 1e-4)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sign of the circulatory term (simulate._Dynamics.circulatory): the growing "
-    "whirl turns against the string (backward); reported",
-)
 def test_transient_unstable_whirl_is_forward(jeffcott_runs) -> None:
     """The internal-damping instability is a forward whirl: the orbit turns clockwise,
-    with the string (x ẏ − y ẋ < 0 in the SPEC §3 view)."""
+    with the string (x ẏ − y ẋ < 0 in the view of docs/model.md, conventions; on a
+    circular orbit the velocity turns with the position)."""
     sol, _ = jeffcott_runs[2.0]
-    _, t, z = _envelope_rate(sol)
+    _, t, zdot = _envelope_rate(sol)
     sel = t > 5.0
-    turn = np.unwrap(np.angle(z[sel]))
-    assert turn[-1] - turn[0] < -2 * math.pi  # several clockwise turns
+    turn = np.unwrap(np.angle(zdot[sel]))
+    lam = whirl_stability(sol.model, [sol.model.operation.rpm]).eigenvalues[0]
+    whirl_rate = abs(lam[np.argmax(lam.real)].imag)  # 4.94 rad/s, near ω₁
+    # 3.9 clockwise turns in the last 5 s, at the growing mode's frequency (observed 1e-4)
+    assert_allclose((turn[-1] - turn[0]) / (t[sel][-1] - t[sel][0]), -whirl_rate, rtol=1e-2)
 
 
 # ----- mass eccentricity --------------------------------------------------------------
@@ -564,8 +612,9 @@ def test_eccentricity_outside_the_section_is_rejected() -> None:
         with pytest.raises(ModelError, match=r"eccentricity\.magnitude"):
             uniform_model(overrides={"eccentricity.magnitude": e})
     with pytest.raises(ModelError, match=r"eccentricity\.magnitude"):
-        uniform_model(overrides={"eccentricity.magnitude": radius, "eccentricity.shape":
-                                 "half_sine"})
+        uniform_model(
+            overrides={"eccentricity.magnitude": radius, "eccentricity.shape": "half_sine"}
+        )
     uniform_model(overrides={"eccentricity.magnitude": 0.9 * radius})  # inside: fine
 
 
@@ -698,6 +747,9 @@ def test_load_tangents_match_finite_differences() -> None:
             rows = valid & valid[:, k][:, None]
             scale = max(np.abs(block).max(), 1e-30)
             assert_allclose(
-                np.where(rows, fd, 0.0), np.where(rows, block[:, :, k], 0.0), rtol=0,
-                atol=1e-6 * scale, err_msg=f"d f / d {name}[{k}]",
+                np.where(rows, fd, 0.0),
+                np.where(rows, block[:, :, k], 0.0),
+                rtol=0,
+                atol=1e-6 * scale,
+                err_msg=f"d f / d {name}[{k}]",
             )

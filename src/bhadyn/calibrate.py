@@ -328,12 +328,17 @@ class _Evaluator:
     def summaries(self, points: Sequence[Sequence[float]]) -> list[list[dict[str, Any]]]:
         """The summary of each row at each point (run what is not cached)."""
         groups: dict[str, list[tuple[Any, Case, Path]]] = {}
-        where: list[list[Path]] = []
+        where: list[list[Any]] = []
         study = _Named("calibration")
         for u in points:
             dirs = []
             for i, row in enumerate(self.target.rows):
-                m = self.model(u, row)
+                try:
+                    m = self.model(u, row)
+                except ModelError as exc:
+                    # a point the model forbids (a bow that no longer fits, say): no run
+                    dirs.append(_Invalid(str(exc)))
+                    continue
                 digest = model_digest(m)
                 d = self.out / "cases" / digest[:20]
                 if digest not in groups:
@@ -348,6 +353,9 @@ class _Evaluator:
         for dirs in where:
             sums = []
             for d in dirs:
+                if isinstance(d, _Invalid):
+                    sums.append({"status": "INVALID", "message": d.message})
+                    continue
                 if d in errors:
                     raise CalibrationError(f"a calibration case failed ({d}): {errors[d]}")
                 sums.append(_read_json(d / SUMMARY) or {})
@@ -358,6 +366,18 @@ class _Evaluator:
 @dataclass(frozen=True)
 class _Named:
     name: str
+
+
+@dataclass(frozen=True)
+class _Invalid:
+    """A (point, row) whose model is invalid: it is not run and gets the penalty residual."""
+
+    message: str
+
+
+#: Relative residual given to every row of a point whose model is invalid (a wall that the
+#: trust region steps back from).
+INVALID_RESIDUAL = 10.0
 
 
 def _computed(summary: Mapping[str, Any], row: TargetRow, window: str) -> dict[str, Any]:
@@ -378,6 +398,9 @@ def _computed(summary: Mapping[str, Any], row: TargetRow, window: str) -> dict[s
 def _residuals(summaries: Sequence[Mapping[str, Any]], target: Target) -> np.ndarray:
     res = []
     for row, summary in zip(target.rows, summaries, strict=True):
+        if summary.get("status") == "INVALID":
+            res.extend([INVALID_RESIDUAL, INVALID_RESIDUAL])
+            continue
         c = _computed(summary, row, row.window)
         for key in ("x_range_mm", "y_range_mm"):
             value = c[key]

@@ -93,7 +93,9 @@ def bow_offset(bow: Bow, s: FloatArray, length: float) -> ComplexArray:
         inside = (s >= a) & (s <= b)
         return np.where(inside, bow.amplitude * np.sin(np.pi * (s - a) / (b - a)), 0.0) * direction
     if bow.shape == "bend":
-        return bow.angle * np.maximum(0.0, s - bow.position) * direction
+        # the collar turns by −angle (toward −phase) above the bend, so that relative to the
+        # line through its ends the bend's vertex stands out toward +phase
+        return -bow.angle * np.maximum(0.0, s - bow.position) * direction
     knots, spl = _profile_spline(bow)
     lo, hi = knots[0], knots[-1]
     sc = np.clip(s, lo, hi)
@@ -123,7 +125,7 @@ def bow_curvature(
         jump = bow.amplitude * k * direction
         kinks = [(a, jump), (b, jump)]
     elif bow.shape == "bend":
-        kinks = [(bow.position, bow.angle * direction)]
+        kinks = [(bow.position, -bow.angle * direction)]
     elif bow.shape == "profile":
         knots, spl = _profile_spline(bow)
         inside = (s >= knots[0]) & (s <= knots[-1])

@@ -15,10 +15,10 @@ larger than the number of modes asked for) as a first-order eigenproblem. Each l
 labelled ``forward`` when its orbit turns with the string, ``backward`` otherwise. A mode's
 type (lateral, axial, torsional) is the DOF group holding most of its kinetic energy.
 
-:func:`whirl_stability` adds the damping of the free-standing rotor: external
-:math:`C = \alpha M + \beta K_{el}` and, with ``damping.internal``, the circulatory stiffness
-:math:`-\beta\Omega_z K_{el} J` of the material damping turning with the string, and returns
-the complex eigenvalues of :math:`(\lambda^2 M + \lambda (C + \Omega_z G) + K - \beta
+:func:`whirl_stability` adds the damping of the free-standing rotor: the Rayleigh damping
+:math:`C = \alpha M + \beta K_{el}` and, with ``damping.internal`` (βK_el then acts in the
+frame turning with the string), the circulatory stiffness :math:`-\beta\Omega_z K_{el} J`;
+it returns the complex eigenvalues of :math:`(\lambda^2 M + \lambda (C + \Omega_z G) + K - \beta
 \Omega_z K_{el} J)\phi = 0` per speed (Jeffcott's internal-damping instability above
 :math:`\omega_n (1 + c_{ext}/c_{int})`).
 
@@ -310,10 +310,10 @@ def whirl_stability(
 
     Solves :math:`M\ddot q + (C + \Omega_z G)\dot q + (K - \beta\Omega_z K_{el} J) q = 0` on
     the free DOFs, with :math:`\Omega_z = -\mathrm{rpm}\,2\pi/60` (the clockwise rotation of
-    docs/model.md, conventions), ``C`` the Rayleigh damping :math:`\alpha M + \beta K_{el}` of the
-    system,
-    ``K`` elastic plus geometric stiffness and :math:`K_{el} J` the system's ``K_turned``; the
-    circulatory term only when ``damping.internal`` is set. The eigenproblem is solved in first
+    docs/model.md, conventions), ``C`` the system's Rayleigh damping
+    :math:`\alpha M + \beta K_{el}`, ``K`` elastic plus geometric stiffness and
+    :math:`K_{el} J` the system's ``K_turned``; the circulatory term only when
+    ``damping.internal`` is set. The eigenproblem is solved in first
     order form, in the basis of the lowest ``basis`` non-rotating modes (complete degenerate
     x/y pairs; None: all free DOFs, dense).
 

@@ -252,10 +252,11 @@ class _Dynamics:
         return out
 
     def circulatory(self, q: FloatArray, rate: float) -> FloatArray | float:
-        """−β Ω K J q on the free DOFs (internal damping in fixed axes), N."""
+        """+β Ω K J q on the free DOFs, N: the internal damping −βK(q̇ − Ω J q) of the
+        rotating frame seen in fixed axes (its −βK q̇ part is in C)."""
         if self.K_circ is None:
             return 0.0
-        return -rate * (self.K_circ @ q)
+        return rate * (self.K_circ @ q)
 
     def forces(
         self,
@@ -304,11 +305,18 @@ class _Dynamics:
                 dq[blk] += res.d_dq
                 dv[blk] += res.d_dv
         if self.bow is not None:
+            # f_b(ψ) = R(ψ) f_b(0) on [ux, uy, θx, θy]; its potential −f_b(ψ)·q also puts the
+            # torque M_z = (R(ψ + π/2) f_b(0))·q on θz (the pair is conservative).
             psi = psi_drive + loc_q[:, 5]
-            fl[:, BOW] += rotate_pairs(self.bow, psi)
+            f_b = rotate_pairs(self.bow, psi)
+            df_b = rotate_pairs(self.bow, psi + 0.5 * math.pi)
+            fl[:, BOW] += f_b
+            fl[:, 5] += np.einsum("ij,ij->i", df_b, loc_q[:, BOW])
             if tangent:
                 assert dq is not None
-                dq[:, BOW, 5] += rotate_pairs(self.bow, psi + 0.5 * math.pi)
+                dq[:, BOW, 5] += df_b
+                dq[:, 5, BOW] += df_b
+                dq[:, 5, 5] -= np.einsum("ij,ij->i", f_b, loc_q[:, BOW])
         if self.me is not None:
             me = self.me
             psi = self.psi0 + psi_drive + loc_q[:, 5]
@@ -440,7 +448,15 @@ def simulate(
     local = free % DOF_PER_NODE
     h_min = float(np.min(mesh.length))
     scale = np.where(np.isin(local, [UX, UY, UZ]), length_scale, length_scale / h_min)
-    f_ref = max(float(np.max(np.abs(dyn.f_static))), 1e-12)
+    # force scale of the residual test: the static loads, the bow's, or (for a weightless
+    # string) the elastic force of a clearance-sized displacement
+    k_diag = float(np.max(np.abs(dyn.K.diagonal()))) if n_free else 0.0
+    f_ref = max(
+        float(np.max(np.abs(dyn.f_static))),
+        float(np.max(np.abs(system.bow_load))) if system.bow_load.size else 0.0,
+        1e-9 * k_diag * length_scale,
+        1e-12,
+    )
 
     t_out: list[float] = []
     u_out: list[FloatArray] = []

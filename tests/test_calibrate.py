@@ -1,0 +1,120 @@
+"""bhadyn calibrate: targets, fit specifications, recovery of a known parameter, resume."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from bhadyn import load_model, simulate
+from bhadyn.calibrate import CalibrationError, calibrate, load_target, parse_fit
+from bhadyn.config import raw_model
+from bhadyn.summary import summarize
+
+#: A coarse, short rig with one bow over the bit span: runs in about a second.
+FAST = {
+    "numerics.elements": 20,
+    "numerics.measuring_positions": [0.1, 0.3],
+    "solver.revolutions": 3,
+    "solver.transient_revolutions": 1,
+    "operation.ramp_time": 0.2,
+    "solver.dt": 0.002,
+    "solver.output_interval": 0.004,
+    "bows.0.shape": "half_sine",
+    "bows.0.end": 0.5,
+}
+
+
+def _target_file(tmp_path, amplitude: float):
+    """A position table computed by the model itself at a known bow amplitude."""
+    model = load_model("lab-rig", {**FAST, "bows.0.amplitude": amplitude})
+    summary = summarize(simulate(model))
+    lines = ['[target]\nname = "synthetic"\nbase = "lab-rig"\n']
+    for p in summary["positions"]:
+        lines.append(
+            f"[[target.rows]]\nposition = {p['s_m']}\nx_range_mm = {p['x_range_mm']}\n"
+            f"y_range_mm = {p['y_range_mm']}\n"
+        )
+    path = tmp_path / "synthetic.toml"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def test_parse_fit_reads_units_through_the_model():
+    base = raw_model("lab-rig")
+    fit = parse_fit("bows.0.amplitude=0:1.5 mm", {**base, "bows": [{"shape": "half_sine"}]})
+    assert (fit.low, fit.high) == (0.0, pytest.approx(1.5e-3))
+    assert parse_fit("damping.alpha=0.1:2", base).high == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("damping.alpha", "PATH=LO:HI"),
+        ("damping.alpha=2:1", "upper bound"),
+        ("boundary.top=0:1", "not a valid model"),
+    ],
+)
+def test_parse_fit_rejects_bad_specifications(text, message):
+    with pytest.raises(CalibrationError, match=message):
+        parse_fit(text, raw_model("lab-rig"))
+
+
+def test_builtin_targets_hold_the_published_tables():
+    model = load_target("li2020-model")
+    rig = load_target("li2020-rig")
+    by_s = {r.position: (r.x_range_mm, r.y_range_mm) for r in model.rows}
+    assert by_s[1.0] == (0.70, 0.20) and by_s[0.05] == (0.13, 0.10)
+    assert {r.position: r.x_range_mm for r in rig.rows}[1.0] == 1.29
+    assert [r.state for r in model.rows][2] == '"8" shape swing'
+
+
+def test_target_csv_and_errors(tmp_path):
+    path = tmp_path / "t.csv"
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["position", "x_range_mm", "y_range_mm", "operation.rpm", "window"])
+        w.writerow([1.0, 0.7, 0.2, 300, "whole_run"])
+    tgt = load_target(path)
+    assert tgt.rows[0].set == {"operation.rpm": 300} and tgt.rows[0].window == "whole_run"
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[target]\n[[target.rows]]\nposition = 1.0\nx_range_mm = -1\ny_range_mm = 1\n")
+    with pytest.raises(CalibrationError, match="x_range_mm"):
+        load_target(bad)
+    bad.write_text("[target]\n[[target.rows]]\nposition = 1.0\nx_range_mm = 1\n")
+    with pytest.raises(CalibrationError, match="missing y_range_mm"):
+        load_target(bad)
+    with pytest.raises(CalibrationError, match="built-in target"):
+        load_target(tmp_path / "nothing.toml")
+
+
+def test_calibration_recovers_a_known_bow_and_resumes(tmp_path):
+    true_amplitude = 4e-4
+    target = _target_file(tmp_path, true_amplitude)
+    out = tmp_path / "cal"
+    kw = dict(
+        model="lab-rig",
+        overrides={**FAST, "bows.0.amplitude": 2.5e-4},
+        workers=1,
+        figure=True,
+        max_iterations=8,
+    )
+    res = calibrate(target, ["bows.0.amplitude=0:1 mm"], out, **kw)
+    fitted = res.values["bows.0.amplitude"]
+    assert fitted == pytest.approx(true_amplitude, rel=0.05)
+    assert res.mean_abs_relative_error["steady"] < 0.03
+    assert res.std_errors["bows.0.amplitude"] >= 0
+    for name in ("model.toml", "residuals.csv", "calibration.json", "calibration.png"):
+        assert (out / name).is_file(), name
+    back = load_model(out / "model.toml")
+    assert back.bows[0].amplitude == pytest.approx(fitted)
+    info = json.loads((out / "calibration.json").read_text())
+    assert info["parameters"][0]["path"] == "bows.0.amplitude"
+    with (out / "residuals.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert {"x_steady_mm", "x_whole_run_mm", "x_error_steady"} <= set(rows[0])
+    # the same call again finds every case in the cache: nothing runs
+    again = calibrate(target, ["bows.0.amplitude=0:1 mm"], out, **kw)
+    assert again.evaluations == 0
+    assert again.values["bows.0.amplitude"] == pytest.approx(fitted)
