@@ -14,23 +14,24 @@ for name in $models; do
   case $name in
     li2020-model)
       # the study's model: its arc swings ride the wall at 0.3 and 1.0 m, so the middle bow
-      # is long (0.7-1.3 m); the near-bit orbits ("8", dot) come from two bows over the
-      # bit span whose relative phase is fitted
+      # is long (0.7-1.3 m) and keeps the collar on the wall; the near-bit orbits ("8", dot)
+      # come from a bow over the bit span and one across the touchdown region (0.1-0.4 m)
       shapes=(--set bows.0.shape=half_sine --set bows.0.start=0 --set bows.0.end=0.25
-              --set bows.1.shape=half_sine --set bows.1.start=0 --set bows.1.end=0.5
+              --set bows.1.shape=half_sine --set bows.1.start=0.1 --set bows.1.end=0.4
               --set bows.2.shape=half_sine --set bows.2.start=0.7 --set bows.2.end=1.3
-              --set 'bows.0.amplitude="0.15 mm"' --set 'bows.0.phase=1.5708'
+              --set 'bows.0.amplitude="0.09 mm"' --set 'bows.0.phase=2.77'
               --set 'bows.1.amplitude="0.3 mm"' --set 'bows.2.amplitude="1.0 mm"')
       fits=(--fit "bows.0.amplitude=0:0.6 mm" --fit "bows.0.phase=-3.14159:3.14159"
             --fit "bows.1.amplitude=0:1.0 mm" --fit "bows.2.amplitude=0:1.5 mm") ;;
     li2020-rig)
-      # the rig's rod: rounder, larger orbits everywhere; a short middle bow (0.85-1.15 m)
-      # lifts the collar off the wall at 1.0 m
-      shapes=(--set bows.0.shape=half_sine --set bows.0.start=0 --set bows.0.end=0.25
-              --set bows.1.shape=half_sine --set bows.1.start=0.1 --set bows.1.end=0.4
-              --set bows.2.shape=half_sine --set bows.2.start=0.85 --set bows.2.end=1.15
+      # the rig's rod: larger, rounder orbits everywhere (Y close to X); three short bows —
+      # over the bit span (0-0.2 m), across the touchdown region (0.2-0.4 m) and in the
+      # middle (0.9-1.1 m) — lift the collar off the wall once a turn
+      shapes=(--set bows.0.shape=half_sine --set bows.0.start=0 --set bows.0.end=0.2
+              --set bows.1.shape=half_sine --set bows.1.start=0.2 --set bows.1.end=0.4
+              --set bows.2.shape=half_sine --set bows.2.start=0.9 --set bows.2.end=1.1
               --set 'bows.0.amplitude="0.3 mm"' --set 'bows.1.amplitude="0.6 mm"'
-              --set 'bows.2.amplitude="1.0 mm"')
+              --set 'bows.2.amplitude="0.7 mm"')
       fits=(--fit "bows.0.amplitude=0:1.0 mm" --fit "bows.1.amplitude=0:1.0 mm"
             --fit "bows.2.amplitude=0:1.5 mm"
             --fit "bows.1.phase=-3.14159:3.14159" --fit "bows.2.phase=-3.14159:3.14159") ;;

@@ -139,11 +139,15 @@ def test_buoyancy_reduces_the_weight():
     )
 
 
-def test_lab_rig_example_file_matches_the_default_model():
+def test_lab_rig_example_file_matches_the_builtin_straight_rig():
     path = EXAMPLES / "lab_rig.toml"
     if not path.exists():
         pytest.skip("examples/lab_rig.toml is not in the repository yet")
-    assert load_model(path) == default_model()
+    assert load_model(path) == load_model("lab-rig")
+    # the default model is the same rig with its calibrated bows
+    default = default_model()
+    assert default.bha == load_model("lab-rig").bha
+    assert default.wellbore == load_model("lab-rig").wellbore
 
 
 # ----- TOML round trip and overrides -----------------------------------------------------

@@ -275,12 +275,21 @@ def test_unbalance_response_matches_linear_forced_response() -> None:
     free = system.free
     Mf, Kf = system.reduce(system.M).toarray(), system.reduce(system.K).toarray()
     Cf, Gf = system.reduce(system.C).toarray(), system.reduce(system.G).toarray()
-    A = Kf - omega**2 * Mf - 1j * omega * (Cf - omega * Gf)
+    # The internal damping βK acts in the rotating frame: in fixed axes the stiffness is
+    # K − β Ω_z K J (docs/theory.md), which also turns the gravity sag by about βΩ.
+    KJ = system.reduce(system.K_turned).toarray()
+    K_spin = Kf - model.damping.beta * (-omega) * KJ
+    A = K_spin - omega**2 * Mf - 1j * omega * (Cf - omega * Gf)
     Q = np.zeros(system.n_dof, dtype=complex)
     Q[free] = np.linalg.solve(A, F[free])
 
     t, x, y = sol.trajectory(0.25)
-    x_s, y_s = _static_position(system, 0.25)
+    q_s = np.zeros(system.n_dof)
+    q_s[free] = np.linalg.solve(K_spin, system.f_static[free])
+    x_s, y_s = (
+        float(v[0])
+        for v in interpolate_lateral(mesh.s, q_s.reshape(1, mesh.n_node, DOF_PER_NODE), 0.25)
+    )
     node = int(np.argmin(np.abs(mesh.s - 0.25)))
     assert abs(mesh.s[node] - 0.25) < 1e-12
     keep = t > 1.0
@@ -361,7 +370,7 @@ def base_case_ranges(*overrides: str, revolutions: float = 3.0) -> tuple[dict, d
     1.0 m and 0.3 m of the docs/model.md, reference studies base case (100 r/min, WOB 0, μ 0.2),
     and the run's stats.
     The run lasts the start-up ramp plus ``revolutions`` turns."""
-    model = load_model("lab-rig", list(overrides))
+    model = load_model(None, list(overrides))  # the default, calibrated rig
     duration = model.operation.ramp_time + revolutions * 60.0 / model.operation.rpm
     sol = simulate(model, duration=duration)
     assert sol.status is Status.SUCCESS, sol.message

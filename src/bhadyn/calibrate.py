@@ -49,6 +49,7 @@ from .config import (
     raw_model,
 )
 from .job import SUMMARY, json_safe
+from .reference import TARGET_DIR
 from .sweep import Case, StudyEvent, _dask_client, _read_json, _resolved, _run_groups, model_digest
 
 __all__ = [
@@ -66,14 +67,17 @@ __all__ = [
 #: whole run from rest.
 WINDOWS = ("steady", "whole_run")
 
-#: Folder of the built-in targets (the published tables).
-TARGET_DIR = Path(__file__).parent / "data" / "targets"
 
 
 def builtin_targets() -> list[str]:
     """Names of the built-in target tables."""
     return sorted(p.stem for p in TARGET_DIR.glob("*.toml"))
 
+
+#: Loss functions of the fit (scipy.optimize.least_squares), and the soft-L1 corner: a
+#: relative error of 5 %.
+LOSSES = ("soft_l1", "linear")
+LOSS_SCALE = 0.05
 
 #: Forward-difference step of the Jacobian, as a fraction of each parameter's bound interval.
 DIFF_STEP = 0.05
@@ -268,6 +272,7 @@ class CalibrationResult:
     history: list[dict[str, Any]] = field(default_factory=list)
     evaluations: int = 0
     message: str = ""
+    loss: str = "soft_l1"
 
     def to_dict(self) -> dict[str, Any]:
         return json_safe(
@@ -275,6 +280,7 @@ class CalibrationResult:
                 "target": self.target.name,
                 "target_source": self.target.source,
                 "method": "scipy.optimize.least_squares (trf, bounded, relative residuals)",
+                "loss": self.loss,
                 "parameters": [
                     {
                         "path": p.path,
@@ -421,6 +427,7 @@ def calibrate(
     workers: int | None = None,
     scheduler: Any = None,
     max_iterations: int = 12,
+    loss: str = "soft_l1",
     callback: Callable[[StudyEvent], None] | None = None,
     figure: bool = True,
 ) -> CalibrationResult:
@@ -437,6 +444,9 @@ def calibrate(
     x0 : start values (SI) by path; default the base model's values, else mid-bounds
     workers, scheduler : as for the studies (process pool; Dask address)
     max_iterations : bound on the trust-region iterations (Jacobian evaluations)
+    loss : ``"soft_l1"`` (default: a smooth absolute value with a 5 % corner, so that the fit
+        minimises about the mean |relative error| and one number the model cannot reach
+        does not drag the others) or ``"linear"`` (plain least squares)
     """
     from scipy.optimize import least_squares
 
@@ -457,6 +467,8 @@ def calibrate(
     params = tuple(f if isinstance(f, FitParameter) else parse_fit(f, base) for f in fits)
     if not params:
         raise CalibrationError("give at least one --fit PATH=LO:HI")
+    if loss not in LOSSES:
+        raise CalibrationError(f"loss {loss!r}; allowed: {', '.join(LOSSES)}")
     if len({p.path for p in params}) != len(params):
         raise CalibrationError("a parameter is fitted twice")
     out_dir = Path(out)
@@ -514,6 +526,8 @@ def calibrate(
             xtol=1e-3,
             ftol=1e-3,
             max_nfev=max_iterations,
+            loss=loss,
+            f_scale=LOSS_SCALE,
         )
         u_best = sol.x
         J = jac(u_best)
@@ -557,6 +571,7 @@ def calibrate(
         history=history,
         evaluations=ev.runs,
         message=str(sol.message),
+        loss=loss,
     )
     _write_outputs(result, out_dir, figure)
     return result

@@ -601,6 +601,13 @@ def calibrate(
     max_iterations: Annotated[
         int, typer.Option("--max-iterations", min=1, help="Bound on the least-squares steps.")
     ] = 12,
+    loss: Annotated[
+        str,
+        typer.Option(
+            "--loss",
+            help="soft_l1 (about the mean |relative error|; default) or linear (least squares).",
+        ),
+    ] = "soft_l1",
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("bhadyn-calibration"),
     as_json: JsonOpt = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress output.")] = False,
@@ -629,6 +636,7 @@ def calibrate(
             workers=workers,
             scheduler=scheduler,
             max_iterations=max_iterations,
+            loss=loss,
             callback=progress,
         )
     except (CalibrationError, StudyError, ModelError) as exc:

@@ -548,12 +548,18 @@ def apply_overrides(data: Mapping[str, Any], overrides: Mapping[str, Any]) -> di
     """Return a deep copy of the raw mapping ``data`` with dotted-path values set.
 
     Paths are those of the model (``operation.rpm``, ``bha.sections.1.length``); list
-    elements are addressed by index.
+    elements are addressed by index, and the index one past the end appends a table
+    (``bows.0.shape`` on a model without bows). Paths are applied in path order.
     """
     import copy
 
     out = copy.deepcopy(dict(data))
-    for path, value in overrides.items():
+    # Path order (list indices numerically), so that a table is set before what lies inside
+    # it and ``bows.0`` is appended before ``bows.1``, whatever order the caller gave.
+    def order(item: tuple[str, Any]) -> tuple[tuple[int, int, str], ...]:
+        return tuple((0, int(p), "") if p.isdigit() else (1, 0, p) for p in item[0].split("."))
+
+    for path, value in sorted(overrides.items(), key=order):
         parts = path.split(".")
         node: Any = out
         for depth, key in enumerate(parts[:-1]):

@@ -59,6 +59,7 @@ from .config import (
     raw_model,
 )
 from .job import RESULT, SUMMARY, run_job
+from .reference import ReferencePoint, reference_table
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
@@ -155,25 +156,10 @@ _STUDY_KEYS = {"name", "title", "base", "set", "axes", "short", "position"}
 DASK_CONNECT_TIMEOUT = 30
 
 
-@dataclass(frozen=True)
-class ReferencePoint:
-    """One row of a reference table: position from the bit (m), ranges (mm), named state."""
-
-    s_m: float
-    x_range_mm: float
-    y_range_mm: float
-    state: str
-
-
 #: Lateral displacement (peak-to-peak, mm) and named motion state of the measuring-position
-#: study at 100 r/min, WOB 0, μ 0.2, from the study's own numerical model: Li, Huang, Ni, Yu,
-#: Jiang, Energies 2020, 13, 925, as tabulated in docs/model.md, reference studies.
-POSITION_REFERENCE: tuple[ReferencePoint, ...] = (
-    ReferencePoint(1.0, 0.70, 0.20, "circular arc swing"),
-    ReferencePoint(0.3, 0.49, 0.17, "circular arc swing"),
-    ReferencePoint(0.1, 0.35, 0.14, '"8" shape swing'),
-    ReferencePoint(0.05, 0.13, 0.10, "dot-like circular motion"),
-)
+#: study at 100 r/min, WOB 0, μ 0.2, from the study's own numerical model (Li, Huang, Ni, Yu,
+#: Jiang, Energies 2020, 13, 925), as shipped in ``data/targets/li2020-model.toml``.
+POSITION_REFERENCE: tuple[ReferencePoint, ...] = reference_table("li2020-model")
 
 
 class StudyError(ValueError):
