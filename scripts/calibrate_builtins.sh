@@ -14,15 +14,19 @@ for name in $models; do
   case $name in
     li2020-model)
       # the study's model: its arc swings ride the wall at 0.3 and 1.0 m, so the middle bow
-      # is long (0.7-1.3 m) and keeps the collar on the wall; the near-bit orbits ("8", dot)
-      # come from a bow over the bit span and one across the touchdown region (0.1-0.4 m)
+      # is long (0.7-1.3 m) and keeps the collar on the wall; the near-bit orbits come from a
+      # bow over the bit span (0-0.25 m) and a longer one reaching past the touchdown point
+      # (0-0.5 m), with a fitted relative phase
       shapes=(--set bows.0.shape=half_sine --set bows.0.start=0 --set bows.0.end=0.25
-              --set bows.1.shape=half_sine --set bows.1.start=0.1 --set bows.1.end=0.4
+              --set bows.1.shape=half_sine --set bows.1.start=0 --set bows.1.end=0.5
               --set bows.2.shape=half_sine --set bows.2.start=0.7 --set bows.2.end=1.3
-              --set 'bows.0.amplitude="0.09 mm"' --set 'bows.0.phase=2.77'
-              --set 'bows.1.amplitude="0.3 mm"' --set 'bows.2.amplitude="1.0 mm"')
+              --set 'bows.0.amplitude="0.093 mm"' --set 'bows.0.phase=2.77'
+              --set 'bows.1.amplitude="0.508 mm"' --set 'bows.2.amplitude="1.024 mm"')
       fits=(--fit "bows.0.amplitude=0:0.6 mm" --fit "bows.0.phase=-3.14159:3.14159"
-            --fit "bows.1.amplitude=0:1.0 mm" --fit "bows.2.amplitude=0:1.5 mm") ;;
+            --fit "bows.1.amplitude=0:1.0 mm" --fit "bows.2.amplitude=0:1.5 mm")
+      # from a least-squares optimum (these start values), the soft-L1 loss trades the Y
+      # ranges a wall-riding arc cannot reach for X ranges it can
+      how=(--loss soft_l1 --max-iterations 6) ;;
     li2020-rig)
       # the rig's rod: larger, rounder orbits everywhere (Y close to X); three short bows —
       # over the bit span (0-0.2 m), across the touchdown region (0.2-0.4 m) and in the
@@ -34,9 +38,10 @@ for name in $models; do
               --set 'bows.2.amplitude="0.7 mm"')
       fits=(--fit "bows.0.amplitude=0:1.0 mm" --fit "bows.1.amplitude=0:1.0 mm"
             --fit "bows.2.amplitude=0:1.5 mm"
-            --fit "bows.1.phase=-3.14159:3.14159" --fit "bows.2.phase=-3.14159:3.14159") ;;
+            --fit "bows.1.phase=-3.14159:3.14159" --fit "bows.2.phase=-3.14159:3.14159")
+      how=(--starts 24 --max-iterations 6) ;;
     *) echo "unknown model $name" >&2; exit 2 ;;
   esac
   bhadyn calibrate "$name" --out "$out/$name" --workers "${WORKERS:-2}" \
-    "${shapes[@]}" "${fits[@]}" --max-iterations 10
+    "${shapes[@]}" "${fits[@]}" "${how[@]}"
 done

@@ -131,7 +131,9 @@ def model_section(docs: Path, name: str) -> list[str]:
             full = 2 * CLEARANCE_MM
             checks.append(
                 f"largest X at 1.0 m over 100–700 r/min: {top:.2f} mm "
-                f"({'below' if top < 0.9 * full else 'at'} the full clearance {full:.1f} mm)"
+                f"({'below' if top < 0.9 * full else 'at'} the full clearance {full:.1f} mm: "
+                f"{'no' if top < 0.9 * full else 'a'} whirl round the clearance; the rig "
+                f"stayed below 2 mm: {'so does the model' if top < 2.0 else 'the model does not'})"
             )
     if checks:
         out += ["Against the study's reported findings (computed from the files above):", ""]

@@ -118,3 +118,32 @@ def test_calibration_recovers_a_known_bow_and_resumes(tmp_path):
     again = calibrate(target, ["bows.0.amplitude=0:1 mm"], out, **kw)
     assert again.evaluations == 0
     assert again.values["bows.0.amplitude"] == pytest.approx(fitted)
+
+
+def test_multi_start_scan_seeds_the_fit_from_its_best_point(tmp_path):
+    target = _target_file(tmp_path, 4e-4)
+    res = calibrate(
+        target,
+        ["bows.0.amplitude=0:1 mm"],
+        tmp_path / "cal",
+        model="lab-rig",
+        overrides={**FAST, "bows.0.amplitude": 0.0},
+        workers=1,
+        figure=False,
+        max_iterations=4,
+        starts=3,
+    )
+    assert len(res.scan) == 4  # the start value and three Latin-hypercube points
+    best = min(res.scan, key=lambda r: r["cost"])
+    # the fit ends no worse than the best start point
+    assert res.mean_abs_relative_error["steady"] <= best["mean_abs_relative_error"] + 1e-9
+    assert res.values["bows.0.amplitude"] == pytest.approx(4e-4, rel=0.05)
+    with pytest.raises(CalibrationError, match="loss"):
+        calibrate(
+            target,
+            ["bows.0.amplitude=0:1 mm"],
+            tmp_path / "c2",
+            model="lab-rig",
+            overrides=FAST,
+            loss="cubic",
+        )

@@ -66,9 +66,8 @@ def test_result_reloads_with_model_and_version(job):
 
 
 def test_simulated_states_match_the_study_where_it_is_clear(job):
-    # docs/model.md, motion states: the middle of the collar rides the wall in the lower right (arc
-    # swing), next to
-    # the pinned bit the centre makes a small clockwise loop (dot-like circular motion).
+    # docs/model.md, motion states: the middle of the collar rides the wall in the lower right
+    # (arc swing); next to the pinned bit the centre makes a small loop (dot-like motion).
     _, _, summary = job
     by_s = {p["s_m"]: p for p in summary["positions"]}
     assert by_s[1.0]["state"] == "circular arc swing"
@@ -76,5 +75,5 @@ def test_simulated_states_match_the_study_where_it_is_clear(job):
     # lower right: mean position right of the bottom, at roughly the friction climb angle
     angle = np.degrees(np.arctan2(by_s[1.0]["x_mean_mm"], -by_s[1.0]["y_mean_mm"]))
     assert 5.0 < angle < 25.0
-    # the rotating eccentricity drives the swing at the rotation frequency (100 r/min)
+    # the bows turn with the string and drive the swing at the rotation frequency (100 r/min)
     assert_allclose(by_s[1.0]["whirl"]["frequency_hz"], 100 / 60, rtol=0.1)

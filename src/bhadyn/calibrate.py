@@ -272,7 +272,9 @@ class CalibrationResult:
     history: list[dict[str, Any]] = field(default_factory=list)
     evaluations: int = 0
     message: str = ""
-    loss: str = "soft_l1"
+    loss: str = "linear"
+    #: the multi-start points (parameter values, cost, mean |relative error|), if any
+    scan: list[dict[str, Any]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         return json_safe(
@@ -295,6 +297,7 @@ class CalibrationResult:
                 "mean_abs_relative_error": self.mean_abs_relative_error,
                 "rows": self.rows,
                 "history": self.history,
+                "start_scan": self.scan,
                 "evaluations": self.evaluations,
                 "message": self.message,
             }
@@ -427,7 +430,9 @@ def calibrate(
     workers: int | None = None,
     scheduler: Any = None,
     max_iterations: int = 12,
-    loss: str = "soft_l1",
+    loss: str = "linear",
+    starts: int = 0,
+    seed: int = 0,
     callback: Callable[[StudyEvent], None] | None = None,
     figure: bool = True,
 ) -> CalibrationResult:
@@ -444,9 +449,13 @@ def calibrate(
     x0 : start values (SI) by path; default the base model's values, else mid-bounds
     workers, scheduler : as for the studies (process pool; Dask address)
     max_iterations : bound on the trust-region iterations (Jacobian evaluations)
-    loss : ``"soft_l1"`` (default: a smooth absolute value with a 5 % corner, so that the fit
-        minimises about the mean |relative error| and one number the model cannot reach
-        does not drag the others) or ``"linear"`` (plain least squares)
+    loss : ``"linear"`` (plain least squares, the default) or ``"soft_l1"`` (a smooth
+        absolute value with a 5 % corner: about the mean |relative error|, so that one number
+        the model cannot reach drags the others less; flatter, and slower to converge)
+    starts : if > 0, first evaluate this many Latin-hypercube points of the bounded box (one
+        parallel batch, reproducible by ``seed``) besides the start value, and start the
+        trust region from the best of them: the objective of a contact problem can have
+        several minima
     """
     from scipy.optimize import least_squares
 
@@ -515,10 +524,33 @@ def calibrate(
         r0 = results[0]
         return np.column_stack([(r - r0) / h for r, (_, h) in zip(results[1:], steps, strict=True)])
 
+    def cost(r: np.ndarray) -> float:
+        if loss == "linear":
+            return float(r @ r)
+        z = (r / LOSS_SCALE) ** 2
+        return float(np.sum(2.0 * (np.sqrt(1.0 + z) - 1.0)))
+
+    start_u = np.asarray(start, dtype=float)
+    scan: list[dict[str, Any]] = []
     try:
+        if starts > 0:
+            from scipy.stats import qmc
+
+            points = [start_u, *qmc.LatinHypercube(d=len(params), seed=seed).random(starts)]
+            results = batch(points)
+            costs = [cost(r) for r in results]
+            for u, r, c in zip(points, results, costs, strict=True):
+                scan.append(
+                    {
+                        **{p.path: p.value(float(x)) for p, x in zip(params, u, strict=True)},
+                        "cost": c,
+                        "mean_abs_relative_error": float(np.mean(np.abs(r))),
+                    }
+                )
+            start_u = np.asarray(points[int(np.argmin(costs))], dtype=float)
         sol = least_squares(
             fun,
-            np.asarray(start),
+            start_u,
             jac=jac,
             bounds=(0.0, 1.0),
             method="trf",
@@ -572,6 +604,7 @@ def calibrate(
         evaluations=ev.runs,
         message=str(sol.message),
         loss=loss,
+        scan=scan,
     )
     _write_outputs(result, out_dir, figure)
     return result

@@ -94,6 +94,13 @@ def check(model: ModelArg = None, set_: SetOpt = None, as_json: JsonOpt = False)
         f"buoyed weight {derived['buoyed_weight_N']:.4g} N "
         f"(lateral {derived['lateral_weight_N']:.4g} N, axial {derived['axial_weight_N']:.4g} N)"
     )
+    imp = derived["imperfections"]
+    console.print(
+        f"bows: {len(m.bows)}, largest offset {1e3 * imp['bow_max_offset_m']:.3g} mm from the "
+        f"line through the ends; mass eccentricity up to {1e3 * imp['eccentricity_max_m']:.3g} "
+        f"mm, centrifugal/gravity {imp['centrifugal_to_gravity']:.3g} at the set speed",
+        highlight=False,
+    )
 
 
 @app.command()
@@ -474,6 +481,7 @@ def study(
         StudyEvent,
         load_study,
         position_reference_rows,
+        reference_for,
         run_studies,
     )
 
@@ -543,7 +551,8 @@ def study(
                 ref = Table(title="beside the reference (Li et al., Energies 2020)")
                 for col in ("s m", "X mm", "X ref", "Y mm", "Y ref", "state", "state named"):
                     ref.add_column(col, justify="right")
-                for r in position_reference_rows(res.rows):
+                table_ref = reference_for(res.cases[0].case.model)[1] if res.cases else ()
+                for r in position_reference_rows(res.rows, table_ref):
                     ref.add_row(
                         f"{r['s_m']:g}",
                         "—" if r["x_mm"] is None else f"{r['x_mm']:.3f}",
@@ -551,7 +560,7 @@ def study(
                         "—" if r["y_mm"] is None else f"{r['y_mm']:.3f}",
                         f"{r['y_ref_mm']:.2f}",
                         r["state"] or "—",
-                        r["state_ref"],
+                        r["state_ref"] or "—",
                     )
                 console.print(ref)
             counts = {h: sum(c.how == h for c in res.cases) for h in ("run", "skipped", "copied")}
@@ -605,9 +614,18 @@ def calibrate(
         str,
         typer.Option(
             "--loss",
-            help="soft_l1 (about the mean |relative error|; default) or linear (least squares).",
+            help="linear (least squares; default) or soft_l1 (about the mean |relative error|).",
         ),
-    ] = "soft_l1",
+    ] = "linear",
+    starts: Annotated[
+        int,
+        typer.Option(
+            "--starts",
+            min=0,
+            help="Latin-hypercube start points tried first (one parallel batch); the best "
+            "seeds the least-squares fit.",
+        ),
+    ] = 0,
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("bhadyn-calibration"),
     as_json: JsonOpt = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress output.")] = False,
@@ -637,6 +655,7 @@ def calibrate(
             scheduler=scheduler,
             max_iterations=max_iterations,
             loss=loss,
+            starts=starts,
             callback=progress,
         )
     except (CalibrationError, StudyError, ModelError) as exc:

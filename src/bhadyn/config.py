@@ -383,7 +383,10 @@ class BHAModel(_Frozen):
         return DEFAULT_ELEMENTS
 
     def derived(self) -> dict[str, Any]:
-        """Mass, clearance, EI, buoyed weight per section and in total (SI)."""
+        """Mass, clearance, EI, buoyed weight per section and in total; the bows' largest
+        offset and the eccentricity's centrifugal-to-gravity ratio (SI)."""
+        from .imperfections import magnitude_note
+
         rows = []
         total_mass = 0.0
         total_buoyed = 0.0
@@ -415,6 +418,7 @@ class BHAModel(_Frozen):
             "axial_weight_N": total_buoyed * math.cos(self.wellbore.inclination),
             "rotary_speed_rad_s": self.operation.rotary_speed,
             "sections": rows,
+            "imperfections": magnitude_note(self),
         }
 
 
@@ -622,8 +626,10 @@ def builtin_model_dict(name: str) -> dict[str, Any]:
             [("model", name, f"unknown built-in model; built-in: {', '.join(BUILTIN_MODELS)}")]
         )
     file = BUILTIN_MODELS[name]
-    if file is None or not (MODEL_DIR / file).is_file():
+    if file is None:
         return _lab_rig_dict()
+    if not (MODEL_DIR / file).is_file():
+        raise ModelError([("model", name, f"the built-in model file {file} is missing")])
     with (MODEL_DIR / file).open("rb") as fh:
         return tomllib.load(fh)
 

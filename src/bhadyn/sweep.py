@@ -161,6 +161,19 @@ DASK_CONNECT_TIMEOUT = 30
 #: Jiang, Energies 2020, 13, 925), as shipped in ``data/targets/li2020-model.toml``.
 POSITION_REFERENCE: tuple[ReferencePoint, ...] = reference_table("li2020-model")
 
+#: What each shipped reference table is, for the tables and figures.
+REFERENCE_SOURCES = {
+    "li2020-model": "the study's own numerical model",
+    "li2020-rig": "measured on the rig (laser displacement sensors)",
+}
+
+
+def reference_for(model: BHAModel) -> tuple[str, tuple[ReferencePoint, ...]]:
+    """The reference table a model's position study is set beside: the rig's measured table
+    for a model named ``li2020-rig``, else the study's numerical table."""
+    name = model.name if model.name in REFERENCE_SOURCES else "li2020-model"
+    return name, reference_table(name)
+
 
 class StudyError(ValueError):
     """An invalid study definition, or a study that cannot be executed as asked."""
@@ -923,10 +936,10 @@ def _finish_study(
         traj = sdir / f"{study.name}_trajectories.png"
         plot_study_trajectories(study, cases).savefig(traj, dpi=120)
         ranges = sdir / f"{study.name}_ranges.png"
-        plot_study_ranges(study, rows).savefig(ranges, dpi=120)
+        plot_study_ranges(study, rows, cases[0].case.model).savefig(ranges, dpi=120)
         files += [traj, ranges]
     if not study.axes:
-        ref_rows = position_reference_rows(rows)
+        ref_rows = position_reference_rows(rows, reference_for(cases[0].case.model)[1])
         if ref_rows:
             md = sdir / "positions_vs_reference.md"
             md.write_text(position_reference_markdown(ref_rows, cases[0].case.model))
@@ -934,14 +947,17 @@ def _finish_study(
     return StudyResult(study, sdir, cases, tuple(rows), tuple(files))
 
 
-def position_reference_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Computed rows at the positions of :data:`POSITION_REFERENCE`, beside the reference.
+def position_reference_rows(
+    rows: Sequence[dict[str, Any]], reference: Sequence[ReferencePoint] = POSITION_REFERENCE
+) -> list[dict[str, Any]]:
+    """Computed rows at the positions of a reference table (default
+    :data:`POSITION_REFERENCE`), beside the reference.
 
     Keys: ``s_m``, ``x_mm``, ``x_ref_mm``, ``y_mm``, ``y_ref_mm``, ``state``, ``state_ref``
     (computed values None where the case has no such position).
     """
     out = []
-    for ref in POSITION_REFERENCE:
+    for ref in reference:
         match = next(
             (r for r in rows if r.get("s_m") is not None and abs(r["s_m"] - ref.s_m) < 1e-9),
             None,
@@ -968,21 +984,21 @@ def _num(value: Any, fmt: str = ".2f") -> str:
 
 
 def position_reference_markdown(rows: Sequence[dict[str, Any]], model: BHAModel) -> str:
-    """The position study beside the reference table of docs/model.md, reference studies, as
-    Markdown."""
+    """The position study beside its reference table (:func:`reference_for`), as Markdown."""
     from . import __version__
     from .summary import steady_start
 
     m = model
     lines = [
-        "# Measuring-position study beside the reference (docs/model.md, reference studies)",
+        "# Measuring-position study beside the reference (Li et al. 2020; docs/model.md)",
         "",
         f"Computed by bhadyn {__version__}: model `{m.name}`, {m.operation.rpm:g} r/min, "
         f"WOB {m.operation.wob:g} N, μ {m.wellbore.friction:g}, {m.n_elements} elements, "
         f"{_label(m.solver.revolutions)} revolutions after a {m.operation.ramp_time:g} s ramp "
         f"({_label(m.solver.transient_revolutions)} discarded), dt {m.solver.dt:g} s.",
-        "Reference: the study's own numerical model, Li, Huang, Ni, Yu, Jiang, Energies 2020, "
-        "13, 925. Lateral displacement = peak-to-peak range over the steady window, from "
+        f"Reference: {REFERENCE_SOURCES[reference_for(m)[0]]}, Li, Huang, Ni, Yu, Jiang, "
+        "Energies 2020, 13, 925. Lateral displacement = peak-to-peak range over the steady "
+        "window, from "
         f"t = {steady_start(m):.4g} s (the ramp plus the discarded revolutions) to the end of "
         "the run, mm; `summary.csv` also has the whole run from rest (`*_whole_mm`).",
         "",
@@ -996,7 +1012,7 @@ def position_reference_markdown(rows: Sequence[dict[str, Any]], model: BHAModel)
         lines.append(
             f"| {r['s_m']:g} | {_num(r['x_mm'], '.3f')} | {r['x_ref_mm']:.2f} | {_num(xr)} | "
             f"{_num(r['y_mm'], '.3f')} | {r['y_ref_mm']:.2f} | {_num(yr)} | "
-            f"{r['state'] or '—'} | {r['state_ref']} |"
+            f"{r['state'] or '—'} | {r['state_ref'] or '—'} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -1081,10 +1097,13 @@ def _numeric(values: Sequence[Any]) -> bool:
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
-def plot_study_ranges(study: Study, rows: Sequence[dict[str, Any]]) -> Figure:
+def plot_study_ranges(
+    study: Study, rows: Sequence[dict[str, Any]], model: BHAModel | None = None
+) -> Figure:
     """X and Y ranges (mm) against the swept parameter: the first axis (or the measuring
     position for a study without axes); one line per value of the other axes. The position
-    study also shows the reference points of docs/model.md, reference studies. Solid lines: the
+    study also shows the reference points of its table (:func:`reference_for` of ``model``).
+    Solid lines: the
     steady window (after
     the start-up transient); dotted, open markers: the whole run from rest."""
     import numpy as np
@@ -1135,12 +1154,15 @@ def plot_study_ranges(study: Study, rows: Sequence[dict[str, Any]]) -> Figure:
                 )
     if not study.axes:
         for ax, attr in ((ax_x, "x_range_mm"), (ax_y, "y_range_mm")):
-            ref = sorted(POSITION_REFERENCE, key=lambda p: p.s_m)
+            ref_name, table = (
+                reference_for(model) if model is not None else ("li2020-model", POSITION_REFERENCE)
+            )
+            ref = sorted(table, key=lambda p: p.s_m)
             ax.plot(
                 [p.s_m for p in ref],
                 [getattr(p, attr) for p in ref],
                 "kx--",
-                label="reference (Li et al. 2020)",
+                label=f"reference (Li et al. 2020, {ref_name})",
             )
     for ax, name in ((ax_x, "X"), (ax_y, "Y")):
         ax.set_xlabel(xlabel)
