@@ -36,7 +36,7 @@ def run_json(runner: CliRunner, *args: str) -> dict:
 
 
 def test_static_json(runner):
-    out = run_json(runner, "static", "--json")
+    out = run_json(runner, "static", "lab-rig", "--json")  # the straight rig as published
     assert STATIC_KEYS <= set(out)
     n = len(out["s_m"])
     assert n > 10
@@ -63,7 +63,9 @@ def test_static_table_and_plot(runner, tmp_path):
 
 
 def test_modes_textbook_first_frequency(runner):
-    out = run_json(runner, "modes", "--no-wall", "--set", "boundary.top=pinned", "--json")
+    out = run_json(
+        runner, "modes", "lab-rig", "--no-wall", "--set", "boundary.top=pinned", "--json"
+    )
     # Pinned–pinned rod of docs/model.md, the rig: f1 = π/(2L²) √(EI/m), EI = 0.0920 N·m², m =
     # 0.02356 kg/m,
     # L = 2 m: 0.776 Hz. 1e-4: spin at the default 100 r/min splits it by 1e-5.

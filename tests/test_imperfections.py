@@ -435,6 +435,12 @@ def test_internal_damping_turns_the_gravity_sag() -> None:
     assert drift < 1e-6
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="known limitation: the bow's reaction torque on θz is not applied (a node-wise "
+    "torque f_b'(ψ)·q is not mesh-consistent: it grew the default run's 1.0 m swing from "
+    "0.73 to 1.77 mm between 100 and 200 elements); docs/theory.md, 'Bow'",
+)
 def test_bow_whirl_drag_twists_the_string() -> None:
     r"""The damped whirl of the bow takes power from the drive: the elastic energy
     ½∫EI|z'' − z0''(ψ)|² depends on the section angle ψ, and its torque per unit length

@@ -53,7 +53,7 @@ N_ELEM = 200
 
 def lab(kc: float, **extra):
     return load_model(
-        None, {"numerics.elements": N_ELEM, "wellbore.contact_stiffness": kc, **extra}
+        "lab-rig", {"numerics.elements": N_ELEM, "wellbore.contact_stiffness": kc, **extra}
     )
 
 

@@ -383,11 +383,12 @@ def base_case_ranges(*overrides: str, revolutions: float = 3.0) -> tuple[dict, d
 
 
 def test_base_case_time_step_and_mesh_convergence_coarse() -> None:
-    # Coarse versions of the convergence table (docs/transient_verification.md): 20 → 40
-    # elements at dt 2e-3, and dt 2e-3 → 1e-3 at 20 elements.
-    coarse, stats = base_case_ranges("numerics.elements=20", "solver.dt=2e-3")
-    fine_h, _ = base_case_ranges("numerics.elements=40", "solver.dt=2e-3")
-    fine_dt, _ = base_case_ranges("numerics.elements=20", "solver.dt=1e-3")
+    # Coarse versions of the convergence table (docs/transient_verification.md) on the default,
+    # bowed rig: 50 → 100 elements at dt 2e-3, and dt 2e-3 → 1e-3 at 50 elements. (The bows
+    # near the bit span 0.25 m: 20 elements, 0.1 m each, do not resolve them.)
+    coarse, stats = base_case_ranges("numerics.elements=50", "solver.dt=2e-3")
+    fine_h, _ = base_case_ranges("numerics.elements=100", "solver.dt=2e-3")
+    fine_dt, _ = base_case_ranges("numerics.elements=50", "solver.dt=1e-3")
     x0 = coarse[1.0][0]
     # a swing of the size the published study reports (0.70 mm), not a blow-up
     assert 0.4 < x0 < 1.2

@@ -305,18 +305,14 @@ class _Dynamics:
                 dq[blk] += res.d_dq
                 dv[blk] += res.d_dv
         if self.bow is not None:
-            # f_b(ψ) = R(ψ) f_b(0) on [ux, uy, θx, θy]; its potential −f_b(ψ)·q also puts the
-            # torque M_z = (R(ψ + π/2) f_b(0))·q on θz (the pair is conservative).
+            # f_b(ψ) = R(ψ) f_b(0) on [ux, uy, θx, θy]. The bow's reaction torque on θz (the
+            # weight of a bowed rod acting off the axis) is not applied: a node-wise torque
+            # f_b'(ψ)·q is not mesh-consistent (docs/theory.md, "Bow").
             psi = psi_drive + loc_q[:, 5]
-            f_b = rotate_pairs(self.bow, psi)
-            df_b = rotate_pairs(self.bow, psi + 0.5 * math.pi)
-            fl[:, BOW] += f_b
-            fl[:, 5] += np.einsum("ij,ij->i", df_b, loc_q[:, BOW])
+            fl[:, BOW] += rotate_pairs(self.bow, psi)
             if tangent:
                 assert dq is not None
-                dq[:, BOW, 5] += df_b
-                dq[:, 5, BOW] += df_b
-                dq[:, 5, 5] -= np.einsum("ij,ij->i", f_b, loc_q[:, BOW])
+                dq[:, BOW, 5] += rotate_pairs(self.bow, psi + 0.5 * math.pi)
         if self.me is not None:
             me = self.me
             psi = self.psi0 + psi_drive + loc_q[:, 5]
