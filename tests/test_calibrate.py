@@ -147,3 +147,17 @@ def test_multi_start_scan_seeds_the_fit_from_its_best_point(tmp_path):
             overrides=FAST,
             loss="cubic",
         )
+
+
+def test_cli_calibrate_bad_input_exits_2(tmp_path):
+    from typer.testing import CliRunner
+
+    from bhadyn.cli import app
+
+    runner = CliRunner()
+    res = runner.invoke(
+        app, ["calibrate", "li2020-model", "--fit", "damping.alpha", "--out", str(tmp_path / "c")]
+    )
+    assert res.exit_code == 2 and "PATH=LO:HI" in res.output
+    res = runner.invoke(app, ["calibrate", "no-such-table", "--fit", "damping.alpha=0:1"])
+    assert res.exit_code == 2 and "built-in target" in res.output

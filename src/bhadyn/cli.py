@@ -41,6 +41,14 @@ SetOpt = Annotated[
     typer.Option("--set", help="Override a model value: dotted.path=value (repeatable)."),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object to stdout.")]
+WorkersOpt = Annotated[
+    int | None,
+    typer.Option("--workers", min=1, help="Local processes (default: all cores; 1: serial)."),
+]
+SchedulerOpt = Annotated[
+    str | None,
+    typer.Option("--scheduler", help="Run the cases on a Dask cluster: tcp://HOST:PORT."),
+]
 
 
 def _load(model: Path | None, sets: list[str] | None) -> BHAModel:
@@ -451,14 +459,8 @@ def study(
         typer.Option("--model", help="Base model TOML (default: the study's, else the rig)."),
     ] = None,
     set_: SetOpt = None,
-    workers: Annotated[
-        int | None,
-        typer.Option("--workers", min=1, help="Local processes (default: all cores; 1: serial)."),
-    ] = None,
-    scheduler: Annotated[
-        str | None,
-        typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT."),
-    ] = None,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
     shared_dir: Annotated[
         bool,
         typer.Option("--shared-dir", help="Dask workers write straight into --out (shared FS)."),
@@ -599,14 +601,8 @@ def calibrate(
         typer.Option("--model", help="Base model (default: the target's base, else lab-rig)."),
     ] = None,
     set_: SetOpt = None,
-    workers: Annotated[
-        int | None,
-        typer.Option("--workers", min=1, help="Local processes (default: all cores; 1: serial)."),
-    ] = None,
-    scheduler: Annotated[
-        str | None,
-        typer.Option("--scheduler", help="Run the cases on a Dask cluster: tcp://HOST:PORT."),
-    ] = None,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
     max_iterations: Annotated[
         int, typer.Option("--max-iterations", min=1, help="Bound on the least-squares steps.")
     ] = 12,
