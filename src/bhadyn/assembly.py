@@ -213,9 +213,9 @@ def build_system(model: BHAModel, *, wall: bool = True, mesh: Mesh | None = None
     # mass eccentricity: m e per node and the added polar inertia m e² on θz
     m_node = node_masses(mesh)
     ecc = model.eccentricity
-    me = m_node * eccentricity_profile(ecc, mesh.s, float(mesh.s[-1]))
+    e_node = eccentricity_profile(ecc, mesh.s, float(mesh.s[-1]))
+    me = m_node * e_node
     if np.any(me):
-        e_node = eccentricity_profile(ecc, mesh.s, float(mesh.s[-1]))
         tz = DOF_PER_NODE * np.arange(mesh.n_node) + TZ
         M = (M + sp.csr_matrix((me * e_node, (tz, tz)), shape=(n_dof, n_dof))).tocsr()
     K_turned = (K_el @ _turn_matrix(n_dof)).tocsr()

@@ -271,7 +271,9 @@ def magnitude_note(model: BHAModel) -> dict[str, float]:
     L = model.length
     s = np.linspace(0.0, L, 2001)
     omega = model.operation.rotary_speed
-    g_perp = 9.80665 * math.sin(model.wellbore.inclination)
+    from .config import GRAVITY
+
+    g_perp = GRAVITY * math.sin(model.wellbore.inclination)
     e = eccentricity_profile(model.eccentricity, s, L)
     return {
         "bow_max_offset_m": float(np.max(bow_chord_offset_max(model.bows, s, L))),

@@ -251,13 +251,6 @@ class _Dynamics:
         out[-1] = 0.0
         return out
 
-    def circulatory(self, q: FloatArray, rate: float) -> FloatArray | float:
-        """+β Ω K J q on the free DOFs, N: the internal damping −βK(q̇ − Ω J q) of the
-        rotating frame seen in fixed axes (its −βK q̇ part is in C)."""
-        if self.K_circ is None:
-            return 0.0
-        return rate * (self.K_circ @ q)
-
     def forces(
         self,
         q: FloatArray,
@@ -268,16 +261,16 @@ class _Dynamics:
         tangent: bool,
     ) -> tuple[FloatArray, Any, Any, Any, Any]:
         """Nonlinear and time-dependent loads on the free DOFs, and their local tangents
-        ∂f/∂q, ∂f/∂q̇, ∂f/∂q̈ as node blocks (n_node, 6, 6)."""
+        ∂f/∂q, ∂f/∂q̇, ∂f/∂q̈ as node blocks (n_node, 6, 6); ∂f/∂q̈ is None without mass
+        eccentricity."""
         n_node = self.node_local.shape[0]
         qe, ve = self.ext(q), self.ext(v)
         loc_q = qe[self.node_local]  # (n_node, 6): ux, uy, uz, θx, θy, θz(rel)
         loc_v = ve[self.node_local]
-        loc_a = self.ext(a)[self.node_local] if a is not None else np.zeros((n_node, 6))
         fl = np.zeros((n_node, 6))
         dq = np.zeros((n_node, 6, 6)) if tangent else None
         dv = np.zeros((n_node, 6, 6)) if tangent else None
-        da = np.zeros((n_node, 6, 6)) if tangent else None
+        da = np.zeros((n_node, 6, 6)) if tangent and self.me is not None else None
         rate = drive.rate(t)
         psi_drive = drive.angle(t)
         res = None
@@ -315,6 +308,7 @@ class _Dynamics:
                 dq[:, BOW, 5] += rotate_pairs(self.bow, psi + 0.5 * math.pi)
         if self.me is not None:
             me = self.me
+            loc_a = self.ext(a)[self.node_local] if a is not None else np.zeros((n_node, 6))
             psi = self.psi0 + psi_drive + loc_q[:, 5]
             w = rate + loc_v[:, 5]
             wdot = drive.accel(t) + loc_a[:, 5]
@@ -350,6 +344,23 @@ class _Dynamics:
         f = np.zeros(self.n_free + 1)
         np.add.at(f, self.node_local.ravel(), fl.ravel())
         out = f[:-1] + self.f_static - self.m_rot * drive.accel(t)
+        return out, dq, dv, da, res
+
+    def loads(
+        self,
+        q: FloatArray,
+        v: FloatArray,
+        a: FloatArray | None,
+        t: float,
+        drive: Drive,
+        tangent: bool,
+    ) -> tuple[FloatArray, Any, Any, Any, Any]:
+        """:meth:`forces` plus the internal damping's circulatory force +βΩ K J q, the
+        −βK(q̇ − Ω J q) of the rotating frame seen in fixed axes (its −βK q̇ part is in C,
+        its stiffness in the time loop's constant banded matrix): what the time loop needs."""
+        out, dq, dv, da, res = self.forces(q, v, a, t, drive, tangent)
+        if self.K_circ is not None:
+            out = out + drive.rate(t) * (self.K_circ @ q)
         return out, dq, dv, da, res
 
     def add_blocks(self, ab: FloatArray, block: FloatArray) -> None:
@@ -431,10 +442,8 @@ def simulate(
         q0 = solve_static(system).q if start_static else np.zeros(system.n_dof)
     q = np.asarray(q0, dtype=float)[free].copy()
     v = np.zeros(n_free) if v0 is None else np.asarray(v0, dtype=float)[free].copy()
-    f_n, _, _, _, res0 = dyn.forces(q, v, None, 0.0, drive, tangent=False)
-    rate0 = drive.rate(0.0)
-    Ct = dyn.C + rate0 * dyn.G
-    f_n = f_n + dyn.circulatory(q, rate0)
+    f_n, _, _, _, res0 = dyn.loads(q, v, None, 0.0, drive, tangent=False)
+    Ct = dyn.C + drive.rate(0.0) * dyn.G
     a = spla.splu(dyn.M.tocsc()).solve(f_n - dyn.K @ q - Ct @ v)
     g_n = dyn.K @ q + Ct @ v - f_n  # internal minus external at t_n
 
@@ -520,17 +529,19 @@ def simulate(
             n_newton += 1
             an = (qn - q - h * v) / (be * h * h) - (0.5 - be) / be * a
             vn = v + h * ((1 - ga) * a + ga * an)
-            f1, dq, dv, da, res = dyn.forces(qn, vn, an, t1, drive, tangent=True)
-            f1 = f1 + dyn.circulatory(qn, rate1)
+            f1, dq, dv, da, res = dyn.loads(qn, vn, an, t1, drive, tangent=True)
             r = (
                 (1 - am) * (dyn.M @ an)
                 + am * (dyn.M @ a)
                 + (1 - af) * (dyn.K @ qn + dyn.C @ vn + rate1 * (dyn.G @ vn) - f1)
                 + af * g_n
             )
-            assert dq is not None and dv is not None and da is not None
+            assert dq is not None and dv is not None
+            block = dq + (ga / (be * h)) * dv
+            if da is not None:
+                block += da / (be * h * h)
             ab = ab0.copy()
-            dyn.add_blocks(ab, -(1 - af) * (dq + (ga / (be * h)) * dv + da / (be * h * h)))
+            dyn.add_blocks(ab, -(1 - af) * block)
             try:
                 dx = -sla.solve_banded((BANDWIDTH, BANDWIDTH), ab, r, check_finite=False)
             except (np.linalg.LinAlgError, ValueError):
@@ -570,8 +581,7 @@ def simulate(
         # accept
         an = (qn - q - h * v) / (be * h * h) - (0.5 - be) / be * a
         vn = v + h * ((1 - ga) * a + ga * an)
-        f1, _, _, _, res = dyn.forces(qn, vn, an, t1, drive, tangent=False)
-        f1 = f1 + dyn.circulatory(qn, rate1)
+        f1, _, _, _, res = dyn.loads(qn, vn, an, t1, drive, tangent=False)
         g_n = dyn.K @ qn + dyn.C @ vn + rate1 * (dyn.G @ vn) - f1
         q, v, a, t = qn, vn, an, t1
         prev_contact = res.in_contact.copy() if res is not None else None
