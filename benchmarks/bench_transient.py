@@ -1,6 +1,6 @@
 """Speed of the transient solver (issue 3, "Speed").
 
-1. The default run: the laboratory rig (100 elements, docs/model.md, reference studies base case), ``simulate(model,
+1. The default run: the calibrated laboratory rig (100 elements, base case), ``simulate(model,
    duration=10.0)``; reports wall time, simulated seconds per wall second, steps, rejected
    steps, Newton iterations per step and factorisations (the target: under 60 s of wall time).
 2. Cost per step against the mesh: 50, 100, 200, 400 elements, ``--scaling-duration`` s each

@@ -62,7 +62,7 @@ STUDIES: list[tuple[str, str, list[str]]] = [
 
 def run_case(override: str | None, revolutions: float) -> dict:
     """One base-case run; ranges in mm at POSITIONS."""
-    model = load_model("lab-rig", [override] if override else [])
+    model = load_model(None, [override] if override else [])  # the default, calibrated rig
     duration = model.operation.ramp_time + revolutions * 60.0 / model.operation.rpm
     start = time.perf_counter()
     sol = simulate(model, duration=duration, output_interval=OUTPUT_INTERVAL)
