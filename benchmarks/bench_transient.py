@@ -30,8 +30,8 @@ import time
 import numpy as np
 import scipy
 
-from bhadyn.config import load_model
-from bhadyn.simulate import simulate
+from bhadyn.model.config import load_model
+from bhadyn.solve.simulate import simulate
 
 ELEMENTS = (50, 100, 200, 400)
 

@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 
 import bhadyn
-from bhadyn.summary import summarize
+from bhadyn.analysis.summary import summarize
 
 GOLDEN = Path(__file__).resolve().parents[1] / "tests" / "golden" / "default_run.json"
 KEYS = ("x_range_mm", "y_range_mm", "x_mean_mm", "y_mean_mm", "state")

@@ -3,7 +3,7 @@ the rig).
 
 The rig's numbers are written out here by hand from docs/model.md, the rig rather than read back
 from
-:mod:`bhadyn.config`, so that a wrong default cannot agree with itself.
+:mod:`bhadyn.model.config`, so that a wrong default cannot agree with itself.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from bhadyn.config import BHAModel, load_model
+from bhadyn.model.config import BHAModel, load_model
 
 #: Standard gravity, m/s² (the value every check assumes).
 GRAVITY = 9.80665

@@ -8,9 +8,9 @@ import json
 import pytest
 
 from bhadyn import load_model, simulate
-from bhadyn.calibrate import CalibrationError, calibrate, load_target, parse_fit
-from bhadyn.config import raw_model
-from bhadyn.summary import summarize
+from bhadyn.analysis.summary import summarize
+from bhadyn.model.config import raw_model
+from bhadyn.studies.calibrate import CalibrationError, calibrate, load_target, parse_fit
 
 #: A coarse, short rig with one bow over the bit span: runs in about a second.
 FAST = {
@@ -152,7 +152,7 @@ def test_multi_start_scan_seeds_the_fit_from_its_best_point(tmp_path):
 def test_cli_calibrate_bad_input_exits_2(tmp_path):
     from typer.testing import CliRunner
 
-    from bhadyn.cli import app
+    from bhadyn.cli.app import app
 
     runner = CliRunner()
     res = runner.invoke(

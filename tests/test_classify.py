@@ -1,4 +1,5 @@
-"""Tests of bhadyn.classify: one synthetic, noisy trajectory of each motion state (docs/model.md,
+"""Tests of bhadyn.analysis.classify: one synthetic, noisy trajectory of each motion state
+(docs/model.md,
 motion states).
 
 The laboratory rig's clearance (1.5 mm) and 100 r/min throughout. Each state must be told
@@ -17,7 +18,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.classify import (
+from bhadyn.analysis.classify import (
     DEFAULT_THRESHOLDS,
     Classification,
     MotionState,
@@ -25,7 +26,7 @@ from bhadyn.classify import (
     classify,
     classify_trajectory,
 )
-from bhadyn.metrics import trajectory_metrics
+from bhadyn.analysis.metrics import trajectory_metrics
 
 C = 1.5e-3  # clearance of the laboratory rig, (8 mm - 5 mm) / 2, m
 RPM = 100.0

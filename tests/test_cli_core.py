@@ -1,4 +1,4 @@
-"""Command line (bhadyn.cli): check, static and modes; JSON keys, figures, exit codes."""
+"""Command line (bhadyn.cli.app): check, static and modes; JSON keys, figures, exit codes."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
-from bhadyn.cli import app
+from bhadyn.cli.app import app
 from conftest import LAB_EI, LAB_LENGTH, LAB_MASS_PER_LENGTH
 
 STATIC_KEYS = {
@@ -118,7 +118,7 @@ def test_check_json(runner):
 
 
 def test_check_text_and_model_file(runner, tmp_path):
-    from bhadyn.config import default_model, dump_toml
+    from bhadyn.model.config import default_model, dump_toml
 
     path = tmp_path / "rig.toml"
     path.write_text(dump_toml(default_model()))

@@ -1,4 +1,5 @@
-"""Model description (bhadyn.config, bhadyn.units): units, validation messages, TOML round trip.
+"""Model description (bhadyn.model.config, bhadyn.model.units): units, validation messages, TOML
+round trip.
 
 Bad input must be refused before any computation with a :class:`ModelError` whose message
 names the dotted field path, the value and what is allowed (issue 2, STYLE §3).
@@ -12,7 +13,7 @@ from pathlib import Path
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.config import (
+from bhadyn.model.config import (
     MATERIALS,
     BHAModel,
     ModelError,
@@ -21,7 +22,7 @@ from bhadyn.config import (
     load_model,
     parse_override,
 )
-from bhadyn.units import UnitError, to_si
+from bhadyn.model.units import UnitError, to_si
 from conftest import (
     GRAVITY,
     LAB_AREA,

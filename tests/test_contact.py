@@ -1,4 +1,4 @@
-"""Wall contact and friction kernel (:func:`bhadyn.contact.wall_contact`), docs/model.md,
+"""Wall contact and friction kernel (:func:`bhadyn.physics.contact.wall_contact`), docs/model.md,
 conventions–4.
 
 Kernel invariants: consistent tangents against central finite differences, the Coulomb limit
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.contact import wall_contact
+from bhadyn.physics.contact import wall_contact
 
 CLEARANCE = 1.5e-3  # m, the lab rig's radial clearance (docs/model.md, the rig)
 RADIUS = 2.5e-3  # m, the rod's contact radius

@@ -1,6 +1,6 @@
-"""Beam kernels and assembly (bhadyn.elements, bhadyn.assembly): STYLE §7.1 invariants.
+"""Beam kernels and assembly (bhadyn.fe.elements, bhadyn.fe.assembly): STYLE §7.1 invariants.
 
-Element DOFs: [ux1 uy1 uz1 θx1 θy1 θz1  ux2 uy2 uz2 θx2 θy2 θz2] (bhadyn.mesh). Every
+Element DOFs: [ux1 uy1 uz1 θx1 θy1 θz1  ux2 uy2 uz2 θx2 θy2 θz2] (bhadyn.model.mesh). Every
 expected number is derived here from the section and material data, never from the kernel.
 """
 
@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.assembly import axial_force, build_system, scatter
-from bhadyn.elements import (
+from bhadyn.fe.assembly import axial_force, build_system, scatter
+from bhadyn.fe.elements import (
     distributed_load_vectors,
     element_matrices,
     shear_coefficient,
 )
-from bhadyn.mesh import build_mesh
+from bhadyn.model.mesh import build_mesh
 from conftest import GRAVITY, uniform_model
 
 # A stubby steel tube, so that rotary inertia, shear and the gyroscopic terms are not negligible.

@@ -1,4 +1,4 @@
-r"""Verification of the imperfections (bhadyn.imperfections) and of internal damping.
+r"""Verification of the imperfections (bhadyn.physics.imperfections) and of internal damping.
 
 What is checked, and against what (STYLE §7). All models are the uniform 5 mm PMMA rod of
 ``conftest.uniform_model`` (2 m, pinned–pinned unless stated, 8 mm hole, no WOB), built by
@@ -19,7 +19,7 @@ hand-written overrides; reference numbers are computed here from the section dat
   :func:`test_bowed_rotor_synchronous_response` and in docs/theory.md, "Bow"); it does not
   depend on internal damping, while βK acting in fixed axes (``damping.internal = false``)
   damps it as external damping α + βω². The whirl's drag on the bow twists the string.
-- **Internal damping.** :func:`bhadyn.modal.whirl_stability` puts the onset of the whirl
+- **Internal damping.** :func:`bhadyn.solve.modal.whirl_stability` puts the onset of the whirl
   instability of a pinned–pinned rotor at Jeffcott's Ω = ω₁ (1 + α/(βω₁²)); without
   ``damping.internal`` there is none; a transient run above the onset grows at the
   eigenvalue's rate, forward (clockwise, with the string), and decays below it. The gravity
@@ -48,12 +48,12 @@ import scipy.sparse.linalg as spla
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from bhadyn.assembly import build_system
-from bhadyn.config import ModelError
-from bhadyn.mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY
-from bhadyn.modal import solve_modes, whirl_stability
-from bhadyn.simulate import Drive, _Dynamics, simulate
-from bhadyn.statics import solve_static
+from bhadyn.fe.assembly import build_system
+from bhadyn.model.config import ModelError
+from bhadyn.model.mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY
+from bhadyn.solve.modal import solve_modes, whirl_stability
+from bhadyn.solve.simulate import Drive, _Dynamics, simulate
+from bhadyn.solve.statics import solve_static
 from conftest import (
     GRAVITY,
     LAB_AREA,
@@ -197,7 +197,7 @@ def _hermite(xi: np.ndarray, h: float) -> np.ndarray:
 def _line_load(s_nodes: np.ndarray, p) -> np.ndarray:
     """Consistent global load vector of the complex line load p(s) = px + i py (N/m).
 
-    Written from the mesh conventions, not from bhadyn.elements: θy = +dux/dz carries the
+    Written from the mesh conventions, not from bhadyn.fe.elements: θy = +dux/dz carries the
     moment of px, θx = −duy/dz the negative moment of py.
     """
     f = np.zeros(DOF_PER_NODE * s_nodes.size)

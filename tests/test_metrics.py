@@ -1,4 +1,5 @@
-"""Tests of bhadyn.metrics: analytic trajectories with known ranges, means, spectra and shapes.
+"""Tests of bhadyn.analysis.metrics: analytic trajectories with known ranges, means, spectra and
+shapes.
 
 Conventions as in the module: seen from the surface, x right, y up, the string turning
 clockwise; a clockwise orbit z = c exp(-i w t) is forward whirl.
@@ -14,7 +15,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.special import j0
 
-from bhadyn.metrics import TrajectoryMetrics, read_trajectory_csv, trajectory_metrics
+from bhadyn.analysis.metrics import TrajectoryMetrics, read_trajectory_csv, trajectory_metrics
 
 C = 1.5e-3  # clearance of the laboratory rig, (8 mm - 5 mm) / 2, m
 RPM = 100.0

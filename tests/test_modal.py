@@ -1,4 +1,4 @@
-"""Modal analysis (bhadyn.modal) against analytic beam, bar and shaft solutions.
+"""Modal analysis (bhadyn.solve.modal) against analytic beam, bar and shaft solutions.
 
 All models are free-standing (``wall=False``) uniform solid rods built by
 ``conftest.uniform_model``. Reference numbers are computed here from the section data:
@@ -22,9 +22,9 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from bhadyn.elements import shear_coefficient
-from bhadyn.mesh import UX, UY
-from bhadyn.modal import solve_modes
+from bhadyn.fe.elements import shear_coefficient
+from bhadyn.model.mesh import UX, UY
+from bhadyn.solve.modal import solve_modes
 from conftest import LAB_EI, LAB_MASS_PER_LENGTH, uniform_model
 
 L = 2.0

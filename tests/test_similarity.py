@@ -3,7 +3,7 @@
 
 Hand-derived numbers are computed here from the raw docs/model.md, the rig values (5 mm, 2 m, 3 GPa,
 1200 kg/m³; 215.9 mm, 347.6 mm, 86 m, 210 GPa, 7850 kg/m³), not through the module, so that a
-wrong formula in :mod:`bhadyn.similarity` cannot agree with itself.
+wrong formula in :mod:`bhadyn.studies.similarity` cannot agree with itself.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from bhadyn.config import load_model
-from bhadyn.similarity import (
+from bhadyn.model.config import load_model
+from bhadyn.studies.similarity import (
     STUDY_ROTARY_SPEED_RATIO,
     dimensionless_groups,
     render_text,

@@ -1,4 +1,5 @@
-r"""Static equilibrium against the wall (bhadyn.statics): a heavy beam sagging onto a rigid wall.
+r"""Static equilibrium against the wall (bhadyn.solve.statics): a heavy beam sagging onto a rigid
+wall.
 
 Closed forms (derived here). A uniform beam of weight w per length, bending stiffness EI, held
 on the hole axis at a support, sags by v (downward) and lands on the wall at radial clearance c
@@ -41,8 +42,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.config import load_model
-from bhadyn.statics import SolverError, contact_intervals, solve_static
+from bhadyn.model.config import load_model
+from bhadyn.solve.statics import SolverError, contact_intervals, solve_static
 from conftest import LAB_CLEARANCE, LAB_EI, LAB_LENGTH, LAB_WEIGHT_PER_LENGTH, uniform_model
 
 EI, W, C = LAB_EI, LAB_WEIGHT_PER_LENGTH, LAB_CLEARANCE
@@ -178,7 +179,7 @@ def test_result_independent_of_the_mesh(stiff):
 
 def _wall_start(model):
     """Initial guess with every contact node resting on the low side of the wall."""
-    from bhadyn.assembly import build_system
+    from bhadyn.fe.assembly import build_system
 
     system = build_system(model)
     q0 = np.zeros(system.n_dof)

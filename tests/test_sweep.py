@@ -1,4 +1,5 @@
-"""Parameter studies (bhadyn.sweep, ``bhadyn study``): definitions, case ids, resume, the three
+"""Parameter studies (bhadyn.studies.sweep, ``bhadyn study``): definitions, case ids, resume, the
+three
 executors (in-process, process pool, Dask on loopback) giving identical summaries, the
 summary table and the CLI short form.
 
@@ -18,10 +19,10 @@ from typing import Any
 import pytest
 from typer.testing import CliRunner
 
-import bhadyn.sweep as sweep
-from bhadyn.cli import app
-from bhadyn.config import ModelError, dump_toml, load_model
-from bhadyn.sweep import (
+import bhadyn.studies.sweep as sweep
+from bhadyn.cli.app import app
+from bhadyn.model.config import ModelError, dump_toml, load_model
+from bhadyn.studies.sweep import (
     CASE_FILE,
     SHORT_OVERRIDES,
     Study,
@@ -66,7 +67,7 @@ def _csv(directory: Path) -> list[dict[str, str]]:
 
 
 class Counter:
-    """Wraps bhadyn.sweep.run_job to count the runs of the in-process executor."""
+    """Wraps bhadyn.studies.sweep.run_job to count the runs of the in-process executor."""
 
     def __init__(self, monkeypatch: pytest.MonkeyPatch, fail: str | None = None):
         self.calls: list[str] = []

@@ -1,4 +1,4 @@
-"""Verification of the transient solver (:func:`bhadyn.simulate.simulate`), issue 3.
+"""Verification of the transient solver (:func:`bhadyn.solve.simulate.simulate`), issue 3.
 
 What is checked, and against what (STYLE §7):
 
@@ -29,14 +29,14 @@ import pytest
 import scipy.linalg as sla
 from numpy.testing import assert_allclose
 
-from bhadyn.assembly import build_system
-from bhadyn.config import load_model
-from bhadyn.integrators import GeneralizedAlpha
-from bhadyn.mesh import DOF_PER_NODE, UX, UY
-from bhadyn.modal import solve_modes
-from bhadyn.results import interpolate_lateral
-from bhadyn.simulate import Solution, Status, StepPolicy, simulate
-from bhadyn.statics import solve_static
+from bhadyn.fe.assembly import build_system
+from bhadyn.io.results import interpolate_lateral
+from bhadyn.model.config import load_model
+from bhadyn.model.mesh import DOF_PER_NODE, UX, UY
+from bhadyn.solve.integrators import GeneralizedAlpha
+from bhadyn.solve.modal import solve_modes
+from bhadyn.solve.simulate import Solution, Status, StepPolicy, simulate
+from bhadyn.solve.statics import solve_static
 
 #: Overrides that make the rig a linear, undamped, non-rotating string.
 LINEAR_UNDAMPED = [

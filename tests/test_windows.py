@@ -1,4 +1,5 @@
-"""The start-up and measurement windows of a run (bhadyn.summary): the steady window after the
+"""The start-up and measurement windows of a run (bhadyn.analysis.summary): the steady window after
+the
 stated transient and the whole run from rest, both reported in summary.json and summary.csv
 and named in the figures; a run too short for its steady window is never shrunk silently.
 
@@ -19,10 +20,7 @@ from typer.testing import CliRunner
 
 import bhadyn
 from bhadyn import BhadynWarning
-from bhadyn.cli import app
-from bhadyn.job import run_job
-from bhadyn.plot import plot_timeseries, plot_trajectories
-from bhadyn.summary import (
+from bhadyn.analysis.summary import (
     POSITION_METRICS,
     minimum_duration,
     steady_start,
@@ -30,7 +28,10 @@ from bhadyn.summary import (
     summarize,
     transient_time,
 )
-from bhadyn.sweep import (
+from bhadyn.cli.app import app
+from bhadyn.plot.figures import plot_timeseries, plot_trajectories
+from bhadyn.studies.job import run_job
+from bhadyn.studies.sweep import (
     CSV_METRICS,
     Case,
     CaseResult,

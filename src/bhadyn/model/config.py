@@ -28,7 +28,7 @@ from pydantic import (
     model_validator,
 )
 
-from .units import UnitError, to_si
+from bhadyn.model.units import UnitError, to_si
 
 __all__ = [
     "BHA",
@@ -351,7 +351,7 @@ class BHAModel(_Frozen):
                     f"numerics.measuring_positions.{j}: {pos} m is outside the string; "
                     f"allowed: 0 to {total} m from the bit"
                 )
-        from .imperfections import chord_fit_problems
+        from bhadyn.physics.imperfections import chord_fit_problems
 
         problems = chord_fit_problems(self)
         if problems:
@@ -385,7 +385,7 @@ class BHAModel(_Frozen):
     def derived(self) -> dict[str, Any]:
         """Mass, clearance, EI, buoyed weight per section and in total; the bows' largest
         offset and the eccentricity's centrifugal-to-gravity ratio (SI)."""
-        from .imperfections import magnitude_note
+        from bhadyn.physics.imperfections import magnitude_note
 
         rows = []
         total_mass = 0.0
@@ -604,7 +604,7 @@ def _index(seq: list[Any], key: str, parts: list[str]) -> int:
 
 
 #: Folder of the built-in model files.
-MODEL_DIR = Path(__file__).parent / "data" / "models"
+MODEL_DIR = Path(__file__).parents[1] / "data" / "models"
 
 #: The built-in models, accepted wherever a model file is (``bhadyn run li2020-rig``):
 #: name → file in ``bhadyn/data/models`` (None: the straight laboratory rig, made in code).

@@ -1,4 +1,4 @@
-"""Result files: a :class:`~bhadyn.simulate.Solution` as an xarray Dataset / NetCDF file.
+"""Result files: a :class:`~bhadyn.solve.simulate.Solution` as an xarray Dataset / NetCDF file.
 
 The file (``result.nc``, written with h5netcdf) holds every node's DOFs at the output times
 (``u``: ux, uy, uz, θx, θy, θz with θz the total section rotation), the velocities, the wall
@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .elements import plane_shape_functions
-from .mesh import TX, TY, UX, UY
+from bhadyn.fe.elements import plane_shape_functions
+from bhadyn.model.mesh import TX, TY, UX, UY
 
 FloatArray = NDArray[np.float64]
 
@@ -47,8 +47,8 @@ def to_dataset(sol: Any) -> Any:
     """The solution as an ``xarray.Dataset`` with coordinates, units and provenance."""
     import xarray as xr
 
-    from . import __version__
-    from .config import dump_toml
+    from bhadyn import __version__
+    from bhadyn.model.config import dump_toml
 
     model = sol.model
     meas = np.asarray(model.numerics.measuring_positions, dtype=float)
@@ -124,13 +124,13 @@ def save_result(sol: Any, path: str | Path) -> Path:
 
 
 def load_result(path: str | Path) -> Any:
-    """Load a ``result.nc`` back into a :class:`~bhadyn.simulate.Solution`."""
+    """Load a ``result.nc`` back into a :class:`~bhadyn.solve.simulate.Solution`."""
     import tomllib
 
     import xarray as xr
 
-    from .config import load_model
-    from .simulate import Solution, Status
+    from bhadyn.model.config import load_model
+    from bhadyn.solve.simulate import Solution, Status
 
     with xr.open_dataset(Path(path), engine="h5netcdf") as ds:
         ds.load()

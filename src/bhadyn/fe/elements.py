@@ -1,6 +1,6 @@
 r"""Two-node 3-D beam element, 12 DOF: kernels vectorised over elements.
 
-Element DOFs are those of its two nodes in the order of :mod:`bhadyn.mesh`::
+Element DOFs are those of its two nodes in the order of :mod:`bhadyn.model.mesh`::
 
     [ux1 uy1 uz1 θx1 θy1 θz1  ux2 uy2 uz2 θx2 θy2 θz2]
 

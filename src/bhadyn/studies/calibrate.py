@@ -14,7 +14,7 @@ bound interval, ``diff_step``) rather than at machine precision, and all its cas
 parameters) run as one parallel batch. A derivative-free method would need many times more
 runs for three or four parameters.
 
-Every case runs through the study runner (:mod:`bhadyn.sweep`): a process pool or a Dask
+Every case runs through the study runner (:mod:`bhadyn.studies.sweep`): a process pool or a Dask
 cluster; each case is a summary-only folder ``OUT/cases/<sha>/`` keyed by the SHA-256 of its
 resolved model, so an interrupted calibration resumes where it stopped and repeated points
 cost nothing.
@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from .config import (
+from bhadyn.model.config import (
     BHAModel,
     ModelError,
     apply_overrides,
@@ -48,9 +48,17 @@ from .config import (
     parse_override,
     raw_model,
 )
-from .job import SUMMARY, json_safe
-from .reference import TARGET_DIR
-from .sweep import Case, StudyEvent, _dask_client, _read_json, _resolved, _run_groups, model_digest
+from bhadyn.model.reference import TARGET_DIR
+from bhadyn.studies.job import SUMMARY, json_safe
+from bhadyn.studies.sweep import (
+    Case,
+    StudyEvent,
+    _dask_client,
+    _read_json,
+    _resolved,
+    _run_groups,
+    model_digest,
+)
 
 __all__ = [
     "CalibrationError",

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .config import BHAModel, dump_toml
+from bhadyn.model.config import BHAModel, dump_toml
 
 __all__ = ["run_job", "SUMMARY", "RESULT"]
 
@@ -50,13 +50,13 @@ def run_job(
     model : the model to run
     out_dir : folder for result.nc, summary.json, trajectories.png, timeseries.png
     duration : simulated time, s (default: from ``model.solver``)
-    callback : progress callback of :func:`bhadyn.simulate.simulate`
+    callback : progress callback of :func:`bhadyn.solve.simulate.simulate`
     figures : also write the two figures
     result : also write result.nc (False: only model.toml and summary.json)
     """
-    from .results import save_result
-    from .simulate import simulate
-    from .summary import summarize
+    from bhadyn.analysis.summary import summarize
+    from bhadyn.io.results import save_result
+    from bhadyn.solve.simulate import simulate
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -67,7 +67,7 @@ def run_job(
         save_result(sol, out / RESULT)
     (out / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
     if figures:
-        from .plot import plot_timeseries, plot_trajectories
+        from bhadyn.plot.figures import plot_timeseries, plot_trajectories
 
         plot_trajectories(sol, summary).savefig(out / "trajectories.png", dpi=130)
         plot_timeseries(sol).savefig(out / "timeseries.png", dpi=110)

@@ -2,7 +2,8 @@ r"""Static equilibrium of the string under gravity, buoyancy and WOB, against th
 
 Solves :math:`K q + f_c(q) = f` for the free DOFs, with ``K`` the elastic plus geometric
 stiffness, ``f`` the buoyed weight and WOB and :math:`f_c` the one-sided penalty contact of
-:mod:`bhadyn.contact` (no friction: nothing slides in a static state). The equilibrium is the
+:mod:`bhadyn.physics.contact` (no friction: nothing slides in a static state). The equilibrium is
+the
 minimum of the convex potential
 
 .. math::
@@ -27,10 +28,10 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from .assembly import System, build_system
-from .config import BHAModel
-from .contact import wall_contact
-from .mesh import DOF_PER_NODE, UX, UY
+from bhadyn.fe.assembly import System, build_system
+from bhadyn.model.config import BHAModel
+from bhadyn.model.mesh import DOF_PER_NODE, UX, UY
+from bhadyn.physics.contact import wall_contact
 
 FloatArray = NDArray[np.float64]
 
@@ -166,7 +167,7 @@ def solve_static(
 
     Parameters
     ----------
-    model : a model, or an assembled :class:`~bhadyn.assembly.System`
+    model : a model, or an assembled :class:`~bhadyn.fe.assembly.System`
     wall : include wall contact
     q0 : initial guess, shape (n_dof,); the straight string when None
 

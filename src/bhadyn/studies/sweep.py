@@ -3,7 +3,7 @@
 A :class:`Study` is a base model (a TOML file, or the built-in laboratory rig), fixed changes
 (``set``) and axes (``{dotted.path: [values]}``) whose full grid gives the cases. Each case is
 a pure function of its resolved model: the model travels to the worker as TOML text, the
-worker runs :func:`bhadyn.job.run_job` and the files land in ``DIR/cases/<id>/`` exactly as
+worker runs :func:`bhadyn.studies.job.run_job` and the files land in ``DIR/cases/<id>/`` exactly as
 ``bhadyn run`` writes them. The four studies of docs/model.md, reference studies ship as TOML files
 in
 ``bhadyn/data/studies/`` (``positions``, ``rpm``, ``wob``, ``friction``).
@@ -13,7 +13,7 @@ Order in which a case's model is built (later wins)::
     base model -> study.set -> short-form overrides (if short) -> user overrides -> axis values
 
 Resume: a case is finished when ``DIR/cases/<id>/case.json`` records the SHA-256 of the
-case's resolved model (:func:`bhadyn.config.dump_toml`) and ``summary.json`` and
+case's resolved model (:func:`bhadyn.model.config.dump_toml`) and ``summary.json`` and
 ``result.nc`` are there. Finished cases are not run again; a case whose model changed is run
 again. Cases with the same resolved model in different studies of one call (the base case of
 ``positions``, ``rpm`` and ``wob``) run once and are copied.
@@ -26,7 +26,7 @@ into ``DIR`` when it is a shared filesystem (``shared_filesystem=True``).
 Outputs: ``DIR/summary.csv`` (one row per case and measuring position), ``DIR/study.json``
 (definition and cases), ``DIR/<study>_trajectories.png``, ``DIR/<study>_ranges.png`` and for
 the position study ``DIR/positions_vs_reference.md``. The figures live here rather than in
-:mod:`bhadyn.plot` because they read a study's folder, not one result. Nothing here prints:
+:mod:`bhadyn.plot.figures` because they read a study's folder, not one result. Nothing here prints:
 progress goes to a callback of :class:`StudyEvent`. Ranges are peak-to-peak in mm as in
 ``summary.json``; everything else SI except ``operation.rpm`` (r/min).
 """
@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .config import (
+from bhadyn.model.config import (
     BHAModel,
     ModelError,
     apply_overrides,
@@ -58,8 +58,8 @@ from .config import (
     parse_override,
     raw_model,
 )
-from .job import RESULT, SUMMARY, run_job
-from .reference import ReferencePoint, reference_table
+from bhadyn.model.reference import ReferencePoint, reference_table
+from bhadyn.studies.job import RESULT, SUMMARY, run_job
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
@@ -95,7 +95,7 @@ __all__ = [
 BUILTIN_STUDIES = ("positions", "rpm", "wob", "friction")
 
 #: Folder of the built-in study files.
-STUDY_DIR = Path(__file__).parent / "data" / "studies"
+STUDY_DIR = Path(__file__).parents[1] / "data" / "studies"
 
 #: Completion marker of a case folder (written last, after run_job returned).
 CASE_FILE = "case.json"
@@ -545,7 +545,7 @@ def _is_finished(directory: Path, digest: str, light: bool = False) -> bool:
 def _write_case_file(
     directory: Path, case: Case, study: str, summary: dict[str, Any] | None, error: str | None
 ) -> None:
-    from . import __version__
+    from bhadyn import __version__
 
     info = {
         "id": case.id,
@@ -904,7 +904,7 @@ def _cell(value: Any) -> Any:
 def _finish_study(
     study: Study, sdir: Path, cases: tuple[CaseResult, ...], *, figures: bool
 ) -> StudyResult:
-    from . import __version__
+    from bhadyn import __version__
 
     sdir.mkdir(parents=True, exist_ok=True)
     rows = _rows(study, cases)
@@ -985,8 +985,8 @@ def _num(value: Any, fmt: str = ".2f") -> str:
 
 def position_reference_markdown(rows: Sequence[dict[str, Any]], model: BHAModel) -> str:
     """The position study beside its reference table (:func:`reference_for`), as Markdown."""
-    from . import __version__
-    from .summary import steady_start
+    from bhadyn import __version__
+    from bhadyn.analysis.summary import steady_start
 
     m = model
     lines = [
@@ -1050,9 +1050,9 @@ def plot_study_trajectories(study: Study, cases: Sequence[CaseResult]) -> Figure
     conventions)."""
     import numpy as np
 
-    from .plot import _figure, plot_trajectory_panel
-    from .results import load_result
-    from .summary import transient_time, windows
+    from bhadyn.analysis.summary import transient_time, windows
+    from bhadyn.io.results import load_result
+    from bhadyn.plot.figures import _figure, plot_trajectory_panel
 
     panels = _panels(study, cases)
     n = max(len(panels), 1)
@@ -1108,7 +1108,7 @@ def plot_study_ranges(
     the start-up transient); dotted, open markers: the whole run from rest."""
     import numpy as np
 
-    from .plot import _figure
+    from bhadyn.plot.figures import _figure
 
     fig = _figure(figsize=(9, 3.8), layout="constrained")
     ax_x, ax_y = fig.subplots(1, 2)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .config import BHAModel
+from bhadyn.model.config import BHAModel
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

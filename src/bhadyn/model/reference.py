@@ -14,7 +14,7 @@ from pathlib import Path
 __all__ = ["TARGET_DIR", "ReferencePoint", "reference_table"]
 
 #: Folder of the built-in target tables.
-TARGET_DIR = Path(__file__).parent / "data" / "targets"
+TARGET_DIR = Path(__file__).parents[1] / "data" / "targets"
 
 
 @dataclass(frozen=True)

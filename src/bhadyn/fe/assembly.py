@@ -3,7 +3,7 @@
 Builds the :class:`System` that solvers consume: sparse ``M``, ``K`` (elastic plus the
 geometric stiffness of the static axial force), ``G`` (gyroscopic, per rad/s of spin about
 +z), Rayleigh ``C = α M + β K``, the static load vector (buoyed weight and WOB), the nodal
-contact data and the constrained DOFs. Conventions as in :mod:`bhadyn.mesh`; all values SI.
+contact data and the constrained DOFs. Conventions as in :mod:`bhadyn.model.mesh`; all values SI.
 
 Axial force ``N`` is positive in tension: at the bit ``N(0) = −WOB`` and, going up, each
 element carries the buoyed weight below it along the hole, ``N(s) = −WOB + ∫₀ˢ w_b cos(i) ds``.
@@ -18,10 +18,10 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from .config import GRAVITY, BHAModel
-from .elements import distributed_load_vectors, element_matrices, shear_coefficient
-from .imperfections import bow_load, eccentricity_profile, node_masses
-from .mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ, Mesh, build_mesh
+from bhadyn.fe.elements import distributed_load_vectors, element_matrices, shear_coefficient
+from bhadyn.model.config import GRAVITY, BHAModel
+from bhadyn.model.mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ, Mesh, build_mesh
+from bhadyn.physics.imperfections import bow_load, eccentricity_profile, node_masses
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -149,7 +149,7 @@ class System:
 
     def bow_force(self, psi: float = 0.0) -> FloatArray:
         """Global load vector of the bow with every section turned by ψ (rad), N and N·m."""
-        from .imperfections import rotate_pairs
+        from bhadyn.physics.imperfections import rotate_pairs
 
         out = np.zeros(self.n_dof)
         if self.bow_load.size:

@@ -2,7 +2,8 @@
 
 docs/model.md, motion states names the states by the shape of the centre's trajectory; here each
 state is a list of
-stated criteria on the measures of :mod:`bhadyn.metrics`, and the states are tried in a fixed
+stated criteria on the measures of :mod:`bhadyn.analysis.metrics`, and the states are tried in a
+fixed
 order, the first whose criteria all hold winning:
 
 1. **resting contact** - on the wall with tiny motion;
@@ -22,7 +23,8 @@ swings, the arc swing (defined by the wall) before the "8" (defined by shape).
 
 Every threshold is relative - to the clearance c, to a revolution or cycle, or a ratio of
 spectral energies - so the verdict does not depend on the sampling rate, the record length or
-the scale of the rig. Conventions as in :mod:`bhadyn.metrics`: seen from the surface looking
+the scale of the rig. Conventions as in :mod:`bhadyn.analysis.metrics`: seen from the surface
+looking
 downhole, x right, y up, the string turning clockwise, angles from the bottom of the hole,
 positive to the right. See ``docs/motion_states.md`` for the reasoning behind each value.
 """
@@ -37,7 +39,7 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
-from .metrics import TrajectoryMetrics, trajectory_metrics
+from bhadyn.analysis.metrics import TrajectoryMetrics, trajectory_metrics
 
 __all__ = [
     "DEFAULT_THRESHOLDS",
@@ -312,7 +314,7 @@ def classify(
     Parameters
     ----------
     metrics
-        The measures of the trajectory, from :func:`bhadyn.metrics.trajectory_metrics`.
+        The measures of the trajectory, from :func:`bhadyn.analysis.metrics.trajectory_metrics`.
     thresholds
         The criteria's thresholds (dimensionless ratios and degrees).
 
@@ -327,7 +329,7 @@ def classify(
     A point resting on the wall, 20° to the right of the bottom:
 
     >>> import numpy as np
-    >>> from bhadyn.metrics import trajectory_metrics
+    >>> from bhadyn.analysis.metrics import trajectory_metrics
     >>> c = 1.5e-3
     >>> t = np.linspace(0.0, 6.0, 1200)
     >>> x = np.full_like(t, c * np.sin(0.35)) + 1e-6 * np.sin(40 * t)
@@ -367,7 +369,7 @@ def classify_trajectory(
     ----------
     t, x, y
         Times (s) and centre positions (m), shape (n,); see
-        :func:`bhadyn.metrics.trajectory_metrics`.
+        :func:`bhadyn.analysis.metrics.trajectory_metrics`.
     clearance
         Clearance radius (D_hole - OD)/2, m.
     rpm
@@ -389,7 +391,7 @@ def classify_trajectory(
     Raises
     ------
     ValueError
-        On invalid input, as :func:`bhadyn.metrics.trajectory_metrics`.
+        On invalid input, as :func:`bhadyn.analysis.metrics.trajectory_metrics`.
     """
     metrics = trajectory_metrics(
         t,

@@ -11,7 +11,8 @@ Every position is measured over two windows, both stated in ``summary.json["wind
   its metrics are the position's ``whole_run`` table.
 
 The steady window is never shrunk to fit a short run. When it would hold less than
-:data:`MIN_STEADY_REVOLUTIONS` revolution (or fewer than :data:`~bhadyn.metrics.MIN_SAMPLES`
+:data:`MIN_STEADY_REVOLUTIONS` revolution (or fewer than
+:data:`~bhadyn.analysis.metrics.MIN_SAMPLES`
 output samples, or nothing at all), :func:`summarize` issues a :class:`bhadyn.BhadynWarning`,
 reports the steady metrics as None and says why in ``window.steady.note``; the whole-run
 metrics are still reported. ``bhadyn run`` refuses such a run before it starts
@@ -28,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from .classify import classify
-from .metrics import MIN_SAMPLES, trajectory_metrics
+from bhadyn.analysis.classify import classify
+from bhadyn.analysis.metrics import MIN_SAMPLES, trajectory_metrics
 
 __all__ = [
     "MIN_STEADY_REVOLUTIONS",
@@ -113,7 +114,7 @@ def steady_window_problem(model: Any, t_end: float, samples: int | None = None) 
     model : the run's model (its ramp, transient revolutions and rotary speed)
     t_end : end of the run, s from rest
     samples : output samples in the steady window, if known; fewer than
-        :data:`~bhadyn.metrics.MIN_SAMPLES` is a problem too
+        :data:`~bhadyn.analysis.metrics.MIN_SAMPLES` is a problem too
     """
     start = steady_start(model)
     rpm = model.operation.rpm
@@ -257,7 +258,7 @@ def summarize(sol: Any) -> dict[str, Any]:
     Warns (:class:`bhadyn.BhadynWarning`) when the steady window is too short to measure; its
     metrics are then None and ``window.steady.note`` says why.
     """
-    from . import BhadynWarning, __version__
+    from bhadyn import BhadynWarning, __version__
 
     stats = sol.stats
     window = windows(sol)

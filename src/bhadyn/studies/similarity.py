@@ -19,7 +19,7 @@ Conventions
   ``c = (D - d) / 2`` to the hole diameter ``D`` stand for the string. ``L`` is the string length.
 - ``w = g (ρ - ρ_f) A sin(inclination)`` is the lateral buoyed weight per unit length.
 - All values SI (m, kg, N, Pa, s, rad) except ``rpm`` fields, in revolutions per minute as in
-  :class:`bhadyn.config.Operation`.
+  :class:`bhadyn.model.config.Operation`.
 
 The functions are pure and return frozen dataclasses; :func:`render_text` formats a report
 for people and :meth:`SimilarityReport.to_dict` for JSON. Nothing here prints.
@@ -53,7 +53,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
-from .config import GRAVITY, BHAModel, Section
+from bhadyn.model.config import GRAVITY, BHAModel, Section
 
 __all__ = [
     "PRESERVED_TOLERANCE",

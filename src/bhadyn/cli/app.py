@@ -17,8 +17,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .config import BHAModel, ModelError, dump_toml, load_model
-from .job import json_safe
+from bhadyn.model.config import BHAModel, ModelError, dump_toml, load_model
+from bhadyn.studies.job import json_safe
 
 app = typer.Typer(
     help="bhadyn — dynamics of a drill string's bottom hole assembly in horizontal wells.",
@@ -119,7 +119,7 @@ def static(
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
 ) -> None:
     """Static equilibrium against the wall: shape, contact intervals, side forces, reactions."""
-    from .statics import SolverError, solve_static
+    from bhadyn.solve.statics import SolverError, solve_static
 
     m = _load(model, set_)
     try:
@@ -127,7 +127,7 @@ def static(
     except SolverError as exc:
         raise _fail(str(exc)) from None
     if plot is not None:
-        from .plot import plot_static
+        from bhadyn.plot.figures import plot_static
 
         _save(plot_static(res), plot)
     if as_json:
@@ -170,8 +170,8 @@ def modes(
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
 ) -> None:
     """Natural frequencies, mode types, whirl directions and critical speeds."""
-    from .modal import solve_modes
-    from .statics import SolverError
+    from bhadyn.solve.modal import solve_modes
+    from bhadyn.solve.statics import SolverError
 
     m = _load(model, set_)
     try:
@@ -179,7 +179,7 @@ def modes(
     except SolverError as exc:
         raise _fail(str(exc)) from None
     if plot is not None:
-        from .plot import plot_campbell, plot_modes
+        from bhadyn.plot.figures import plot_campbell, plot_modes
 
         _save(plot_modes(res), plot)
         if len(res.rpms) > 1:
@@ -244,8 +244,8 @@ def run(
 ) -> None:
     """Simulate the model in time (default: the laboratory rig's base case) and write
     result.nc, summary.json, trajectories.png and timeseries.png into --out."""
-    from .job import run_job
-    from .simulate import duration_of
+    from bhadyn.solve.simulate import duration_of
+    from bhadyn.studies.job import run_job
 
     sets = list(set_ or [])
     if revolutions is not None:
@@ -253,7 +253,7 @@ def run(
     m = _load(model, sets)
     t_end = duration if duration is not None else duration_of(m)
     # An error before the run rather than a steady window without metrics after it.
-    from .summary import minimum_duration, steady_window_problem
+    from bhadyn.analysis.summary import minimum_duration, steady_window_problem
 
     problem = steady_window_problem(m, t_end)
     if problem is not None:
@@ -345,8 +345,8 @@ def classify_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Motion state of a trajectory, with the measures behind the verdict."""
-    from .classify import classify
-    from .metrics import read_trajectory_csv, trajectory_metrics
+    from bhadyn.analysis.classify import classify
+    from bhadyn.analysis.metrics import read_trajectory_csv, trajectory_metrics
 
     if not file.exists():
         raise _fail(f"{file}: file not found", 2)
@@ -363,8 +363,8 @@ def classify_cmd(
             raise _fail(str(exc), 2) from None
         verdicts.append((None, met, classify(met)))
     else:
-        from .results import load_result
-        from .summary import transient_time
+        from bhadyn.analysis.summary import transient_time
+        from bhadyn.io.results import load_result
 
         sol = load_result(file)
         positions = (
@@ -434,11 +434,11 @@ def scale(
     """Similarity between a laboratory model and a field prototype: ratios, the field column
     of the published study table (Li et al. 2020), and the dimensionless groups kept or
     distorted."""
-    from .similarity import render_text, similarity_report
+    from bhadyn.studies.similarity import render_text, similarity_report
 
     lab_model = _load(lab, [])
     if field is None:
-        default = Path(__file__).parent / "data" / "models" / "field-prototype.toml"
+        default = Path(__file__).parents[1] / "data" / "models" / "field-prototype.toml"
         field = default
     field_model = _load(field, [])
     report = similarity_report(lab_model, field_model)
@@ -478,7 +478,7 @@ def study(
     """Parameter study: the cases of a grid in parallel (or on a Dask cluster), resumable,
     with summary.csv and figures per study; `positions` is set beside the published reference
     table (Li et al., Energies 2020)."""
-    from .sweep import (
+    from bhadyn.studies.sweep import (
         StudyError,
         StudyEvent,
         load_study,
@@ -630,9 +630,9 @@ def calibrate(
     squares over relative errors); write the calibrated model.toml, residuals.csv,
     calibration.json (values, standard errors) and calibration.png into --out. Resumable:
     the cases are cached in --out/cases."""
-    from .calibrate import CalibrationError
-    from .calibrate import calibrate as run_calibration
-    from .sweep import StudyError, StudyEvent
+    from bhadyn.studies.calibrate import CalibrationError
+    from bhadyn.studies.calibrate import calibrate as run_calibration
+    from bhadyn.studies.sweep import StudyError, StudyEvent
 
     def progress(ev: StudyEvent) -> None:
         if quiet or as_json:

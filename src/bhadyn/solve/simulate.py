@@ -19,12 +19,13 @@ every θz DOF. ``G`` is the gyroscopic matrix at the nominal spin :math:`\Omega_
 Loads: :math:`f_s` buoyed weight and WOB; :math:`f_e` the centrifugal load of the mass
 eccentricity, :math:`m_i e_i \dot\varphi^2 (\cos\psi_i, \sin\psi_i)` with the section angle
 :math:`\psi_i = \psi_{0,i} + \varphi + q_{\theta z,i}`; :math:`f_c` wall contact and friction
-(:mod:`bhadyn.contact`, with the total spin :math:`\dot\varphi + \dot q_{\theta z}`); :math:`f_d`
+(:mod:`bhadyn.physics.contact`, with the total spin :math:`\dot\varphi + \dot q_{\theta z}`);
+:math:`f_d`
 quadratic fluid drag :math:`-\tfrac12\rho_f C_d D\,|\dot u|\dot u` per unit length.
 
-Each step of the generalised-α scheme (:mod:`bhadyn.integrators`) is solved by Newton's method
+Each step of the generalised-α scheme (:mod:`bhadyn.solve.integrators`) is solved by Newton's method
 with the consistent tangent; the linear systems are banded (half-bandwidth 11 with the DOF
-order of :mod:`bhadyn.mesh`) and solved by LAPACK's banded LU. A step whose Newton iterations
+order of :mod:`bhadyn.model.mesh`) and solved by LAPACK's banded LU. A step whose Newton iterations
 fail, or in which too many nodes change contact state, is retried at half the step; the step
 grows back after a run of good steps. Below ``solver.dt_min`` the run stops with a
 :class:`Status` that says what failed and when, keeping everything computed so far.
@@ -45,13 +46,13 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from .assembly import System, build_system
-from .config import GRAVITY, BHAModel
-from .contact import wall_contact
-from .imperfections import rotate_pairs
-from .integrators import GeneralizedAlpha, integrator
-from .mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ
-from .statics import solve_static
+from bhadyn.fe.assembly import System, build_system
+from bhadyn.model.config import GRAVITY, BHAModel
+from bhadyn.model.mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ
+from bhadyn.physics.contact import wall_contact
+from bhadyn.physics.imperfections import rotate_pairs
+from bhadyn.solve.integrators import GeneralizedAlpha, integrator
+from bhadyn.solve.statics import solve_static
 
 FloatArray = NDArray[np.float64]
 
@@ -69,9 +70,9 @@ __all__ = [
 BANDWIDTH = 2 * DOF_PER_NODE - 1
 #: Successful steps at a reduced step before it is doubled again.
 GROW_AFTER = 8
-#: A node's local DOFs, in the order of bhadyn.mesh.
+#: A node's local DOFs, in the order of bhadyn.model.mesh.
 LOCAL = np.array([UX, UY, UZ, TX, TY, TZ])
-#: Local DOFs that carry wall forces, in the order of bhadyn.contact: ux, uy, uz, θz.
+#: Local DOFs that carry wall forces, in the order of bhadyn.physics.contact: ux, uy, uz, θz.
 C4 = np.array([0, 1, 2, 5])
 #: Local DOFs of the bow's load pairs: ux, uy, θx, θy.
 BOW = np.array([0, 1, 3, 4])
@@ -174,18 +175,18 @@ class Solution:
 
     def trajectory(self, s: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(t, x, y) of the centre at ``s`` m from the bit (Hermite interpolation), s and m."""
-        from .results import interpolate_lateral
+        from bhadyn.io.results import interpolate_lateral
 
         x, y = interpolate_lateral(self.s, self.u, s)
         return self.t, x, y
 
     def to_xarray(self) -> Any:
-        from .results import to_dataset
+        from bhadyn.io.results import to_dataset
 
         return to_dataset(self)
 
     def save(self, path: Any) -> None:
-        from .results import save_result
+        from bhadyn.io.results import save_result
 
         save_result(self, path)
 
@@ -495,7 +496,7 @@ def simulate(
     status = Status.SUCCESS
     message = "completed"
     band_cache: dict[tuple[float, float], FloatArray] = {}
-    from .assembly import to_banded
+    from bhadyn.fe.assembly import to_banded
 
     def const_band(h: float, rate: float) -> FloatArray:
         key = (h, rate)

@@ -43,11 +43,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from .elements import XZ, YZ, YZ_SIGN, plane_shape_functions
-from .mesh import Mesh
+from bhadyn.fe.elements import XZ, YZ, YZ_SIGN, plane_shape_functions
+from bhadyn.model.mesh import Mesh
 
 if TYPE_CHECKING:
-    from .config import BHAModel, Bow, Eccentricity
+    from bhadyn.model.config import BHAModel, Bow, Eccentricity
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -271,7 +271,7 @@ def magnitude_note(model: BHAModel) -> dict[str, float]:
     L = model.length
     s = np.linspace(0.0, L, 2001)
     omega = model.operation.rotary_speed
-    from .config import GRAVITY
+    from bhadyn.model.config import GRAVITY
 
     g_perp = GRAVITY * math.sin(model.wellbore.inclination)
     e = eccentricity_profile(model.eccentricity, s, L)

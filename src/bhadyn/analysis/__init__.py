@@ -1,0 +1,1 @@
+"""Analysis of results: trajectory metrics, motion-state classification, run summaries."""

@@ -1,0 +1,5 @@
+"""The ``bhadyn`` command line."""
+
+from bhadyn.cli.app import app, main
+
+__all__ = ["app", "main"]

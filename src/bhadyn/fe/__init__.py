@@ -1,0 +1,1 @@
+"""Finite elements: the beam element and the assembled system."""

@@ -1,0 +1,1 @@
+"""The model: validated configuration, units, the mesh and the reference data."""

@@ -1,0 +1,1 @@
+"""Physical loads evaluated on the nodes: wellbore contact and friction, bows, eccentricity."""

@@ -1,0 +1,1 @@
+"""Solvers: statics, modes and the transient engine."""

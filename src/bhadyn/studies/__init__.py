@@ -1,0 +1,1 @@
+"""Jobs that write folders: a run, a parameter study, a calibration, similarity."""
