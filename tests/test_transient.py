@@ -29,8 +29,8 @@ import pytest
 import scipy.linalg as sla
 from numpy.testing import assert_allclose
 
+from bhadyn.fe import interpolate_lateral
 from bhadyn.fe.assembly import build_system
-from bhadyn.io.results import interpolate_lateral
 from bhadyn.model.config import load_model
 from bhadyn.model.mesh import DOF_PER_NODE, UX, UY
 from bhadyn.solve.integrators import GeneralizedAlpha

@@ -568,7 +568,7 @@ def read_trajectory_csv(path: str | PathLike[str]) -> tuple[FloatArray, FloatArr
         On an empty file, a header without t, x and y columns, an unknown unit, a row with
         the wrong number of fields, a value that is not a number, or fewer than two rows.
     """
-    from bhadyn.model.units import UnitError, to_si
+    from bhadyn.model import UnitError, to_si
 
     with open(path, newline="", encoding="utf-8-sig") as handle:
         lines = [

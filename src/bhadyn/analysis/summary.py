@@ -258,7 +258,8 @@ def summarize(sol: Any) -> dict[str, Any]:
     Warns (:class:`bhadyn.BhadynWarning`) when the steady window is too short to measure; its
     metrics are then None and ``window.steady.note`` says why.
     """
-    from bhadyn import BhadynWarning, __version__
+    from bhadyn.errors import BhadynWarning
+    from bhadyn.version import __version__
 
     stats = sol.stats
     window = windows(sol)

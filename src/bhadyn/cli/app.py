@@ -17,7 +17,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from bhadyn.model.config import BHAModel, ModelError, dump_toml, load_model
+from bhadyn.model import BHAModel, ModelError, dump_toml, load_model
 from bhadyn.studies.job import json_safe
 
 app = typer.Typer(
@@ -119,7 +119,7 @@ def static(
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
 ) -> None:
     """Static equilibrium against the wall: shape, contact intervals, side forces, reactions."""
-    from bhadyn.solve.statics import SolverError, solve_static
+    from bhadyn.solve import SolverError, solve_static
 
     m = _load(model, set_)
     try:
@@ -127,7 +127,7 @@ def static(
     except SolverError as exc:
         raise _fail(str(exc)) from None
     if plot is not None:
-        from bhadyn.plot.figures import plot_static
+        from bhadyn.plot import plot_static
 
         _save(plot_static(res), plot)
     if as_json:
@@ -170,8 +170,7 @@ def modes(
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
 ) -> None:
     """Natural frequencies, mode types, whirl directions and critical speeds."""
-    from bhadyn.solve.modal import solve_modes
-    from bhadyn.solve.statics import SolverError
+    from bhadyn.solve import SolverError, solve_modes
 
     m = _load(model, set_)
     try:
@@ -179,7 +178,7 @@ def modes(
     except SolverError as exc:
         raise _fail(str(exc)) from None
     if plot is not None:
-        from bhadyn.plot.figures import plot_campbell, plot_modes
+        from bhadyn.plot import plot_campbell, plot_modes
 
         _save(plot_modes(res), plot)
         if len(res.rpms) > 1:
@@ -244,7 +243,7 @@ def run(
 ) -> None:
     """Simulate the model in time (default: the laboratory rig's base case) and write
     result.nc, summary.json, trajectories.png and timeseries.png into --out."""
-    from bhadyn.solve.simulate import duration_of
+    from bhadyn.solve import duration_of
     from bhadyn.studies.job import run_job
 
     sets = list(set_ or [])
@@ -253,7 +252,7 @@ def run(
     m = _load(model, sets)
     t_end = duration if duration is not None else duration_of(m)
     # An error before the run rather than a steady window without metrics after it.
-    from bhadyn.analysis.summary import minimum_duration, steady_window_problem
+    from bhadyn.analysis import minimum_duration, steady_window_problem
 
     problem = steady_window_problem(m, t_end)
     if problem is not None:
@@ -345,7 +344,7 @@ def classify_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Motion state of a trajectory, with the measures behind the verdict."""
-    from bhadyn.analysis.classify import classify
+    from bhadyn.analysis import classify
     from bhadyn.analysis.metrics import read_trajectory_csv, trajectory_metrics
 
     if not file.exists():
@@ -363,8 +362,8 @@ def classify_cmd(
             raise _fail(str(exc), 2) from None
         verdicts.append((None, met, classify(met)))
     else:
-        from bhadyn.analysis.summary import transient_time
-        from bhadyn.io.results import load_result
+        from bhadyn.analysis import transient_time
+        from bhadyn.io import load_result
 
         sol = load_result(file)
         positions = (

@@ -19,8 +19,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from bhadyn.fe.elements import distributed_load_vectors, element_matrices, shear_coefficient
-from bhadyn.model.config import GRAVITY, BHAModel
-from bhadyn.model.mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ, Mesh, build_mesh
+from bhadyn.model import DOF_PER_NODE, GRAVITY, TX, TY, TZ, UX, UY, UZ, BHAModel, Mesh, build_mesh
 from bhadyn.physics.imperfections import bow_load, eccentricity_profile, node_masses
 
 FloatArray = NDArray[np.float64]

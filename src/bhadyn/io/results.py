@@ -16,8 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from bhadyn.fe.elements import plane_shape_functions
-from bhadyn.model.mesh import TX, TY, UX, UY
+from bhadyn.fe import interpolate_lateral
 
 FloatArray = NDArray[np.float64]
 
@@ -27,28 +26,12 @@ DOF_NAMES = ["ux", "uy", "uz", "theta_x", "theta_y", "theta_z"]
 DOF_UNITS = ["m", "m", "m", "rad", "rad", "rad"]
 
 
-def interpolate_lateral(
-    s_nodes: FloatArray, u: FloatArray, s: float
-) -> tuple[FloatArray, FloatArray]:
-    """x(t), y(t) at ``s`` m from the bit from node DOFs u (n_t, n_node, 6), by the element's
-    cubic Hermite shape functions (x from ux, θy; y from uy, −θx). Returns m."""
-    n_elem = s_nodes.size - 1
-    e = int(np.clip(np.searchsorted(s_nodes, s, side="right") - 1, 0, n_elem - 1))
-    L = s_nodes[e + 1] - s_nodes[e]
-    xi = (s - s_nodes[e]) / L
-    Nv, _, _, _ = plane_shape_functions(np.array([xi]), np.array([L]), np.array([0.0]))
-    N = Nv[0, 0]
-    x = N[0] * u[:, e, UX] + N[1] * u[:, e, TY] + N[2] * u[:, e + 1, UX] + N[3] * u[:, e + 1, TY]
-    y = N[0] * u[:, e, UY] - N[1] * u[:, e, TX] + N[2] * u[:, e + 1, UY] - N[3] * u[:, e + 1, TX]
-    return x, y
-
-
 def to_dataset(sol: Any) -> Any:
     """The solution as an ``xarray.Dataset`` with coordinates, units and provenance."""
     import xarray as xr
 
-    from bhadyn import __version__
-    from bhadyn.model.config import dump_toml
+    from bhadyn.model import dump_toml
+    from bhadyn.version import __version__
 
     model = sol.model
     meas = np.asarray(model.numerics.measuring_positions, dtype=float)
@@ -129,8 +112,8 @@ def load_result(path: str | Path) -> Any:
 
     import xarray as xr
 
-    from bhadyn.model.config import load_model
-    from bhadyn.solve.simulate import Solution, Status
+    from bhadyn.model import load_model
+    from bhadyn.solve import Solution, Status
 
     with xr.open_dataset(Path(path), engine="h5netcdf") as ds:
         ds.load()

@@ -27,7 +27,7 @@ from bhadyn.model.config import BHAModel
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["DOF_PER_NODE", "UX", "UY", "UZ", "TX", "TY", "TZ", "Mesh", "build_mesh"]
+__all__ = ["DOF_PER_NODE", "UX", "UY", "UZ", "TX", "TY", "TZ", "Mesh", "build_mesh", "nearest_node"]
 
 DOF_PER_NODE = 6
 UX, UY, UZ, TX, TY, TZ = range(6)
@@ -102,9 +102,25 @@ class Mesh:
         """ρA per element, kg/m."""
         return self.density * self.area
 
+    def nearest_node(self, s: float) -> int:
+        """Index of the node nearest to ``s`` m from the bit (the lower one on a tie).
+
+        The one place a position becomes a node: results, summaries and figures all ask here.
+        """
+        return nearest_node(self.s, s)
+
     def dof(self, node: int | IntArray, local: int) -> int | IntArray:
         """Global DOF index of a local DOF at a node."""
         return DOF_PER_NODE * np.asarray(node) + local
+
+
+def nearest_node(s_nodes: FloatArray, s: float) -> int:
+    """Index of the entry of the node positions ``s_nodes`` (m) nearest to ``s`` (m).
+
+    >>> nearest_node(np.array([0.0, 0.5, 1.0]), 0.7)
+    1
+    """
+    return int(np.argmin(np.abs(np.asarray(s_nodes) - s)))
 
 
 def build_mesh(model: BHAModel) -> Mesh:
@@ -131,7 +147,7 @@ def build_mesh(model: BHAModel) -> Mesh:
     sec_idx = np.asarray(sec_of, dtype=np.int64)
     fixed = {0.0, total, *np.cumsum([sec.length for sec in model.bha.sections]).tolist()}
     for pos in model.numerics.measuring_positions:
-        j = int(np.argmin(np.abs(s - pos)))
+        j = nearest_node(s, pos)
         local = np.diff(s)[min(j, s.size - 2)]
         if abs(s[j] - pos) <= MERGE_FRACTION * local:
             # Close to a node: move that node onto the position (section ends stay put).
@@ -142,7 +158,7 @@ def build_mesh(model: BHAModel) -> Mesh:
         s = np.insert(s, e + 1, pos)
         sec_idx = np.insert(sec_idx, e, sec_idx[e])
     meas = np.asarray(model.numerics.measuring_positions, dtype=float)
-    meas_nodes = np.asarray([int(np.argmin(np.abs(s - p))) for p in meas], dtype=np.int64)
+    meas_nodes = np.asarray([nearest_node(s, p) for p in meas], dtype=np.int64)
 
     sections = model.bha.sections
     od = np.array([sections[k].outer_diameter for k in sec_idx])

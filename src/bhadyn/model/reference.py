@@ -11,10 +11,28 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-__all__ = ["TARGET_DIR", "ReferencePoint", "reference_table"]
+__all__ = [
+    "REFERENCE_SOURCES",
+    "STUDY_ROTARY_SPEED_RATIO",
+    "TARGET_DIR",
+    "ReferencePoint",
+    "reference_table",
+]
 
 #: Folder of the built-in target tables.
 TARGET_DIR = Path(__file__).parents[1] / "data" / "targets"
+
+#: What each shipped reference table is, for the tables and figures.
+REFERENCE_SOURCES = {
+    "li2020-model": "the study's own numerical model",
+    "li2020-rig": "measured on the rig (laser displacement sensors)",
+}
+
+#: The rotary-speed ratio field / lab that the study quotes (100 r/min in the rig ≈ 25 r/min in
+#: the field, docs/model.md, reference studies). Kept as quoted so that the study's field column
+#: can be reproduced; ``bhadyn.studies.similarity`` sets it beside what dimensional analysis
+#: gives.
+STUDY_ROTARY_SPEED_RATIO = 0.25
 
 
 @dataclass(frozen=True)

@@ -44,10 +44,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bhadyn.fe.elements import XZ, YZ, YZ_SIGN, plane_shape_functions
-from bhadyn.model.mesh import Mesh
+from bhadyn.model import Mesh
 
 if TYPE_CHECKING:
-    from bhadyn.model.config import BHAModel, Bow, Eccentricity
+    from bhadyn.model import BHAModel, Bow, Eccentricity
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -271,7 +271,7 @@ def magnitude_note(model: BHAModel) -> dict[str, float]:
     L = model.length
     s = np.linspace(0.0, L, 2001)
     omega = model.operation.rotary_speed
-    from bhadyn.model.config import GRAVITY
+    from bhadyn.model import GRAVITY
 
     g_perp = GRAVITY * math.sin(model.wellbore.inclination)
     e = eccentricity_profile(model.eccentricity, s, L)

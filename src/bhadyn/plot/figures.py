@@ -14,8 +14,7 @@ import numpy as np
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-    from bhadyn.solve.modal import ModalResult
-    from bhadyn.solve.statics import StaticResult
+    from bhadyn.solve import ModalResult, StaticResult
 
 __all__ = [
     "plot_campbell",
@@ -70,7 +69,7 @@ def plot_static(res: StaticResult) -> Figure:
 
 def plot_modes(res: ModalResult, count: int = 6) -> Figure:
     """Lateral, axial and torsional components of the first modes at the first speed."""
-    from bhadyn.model.mesh import DOF_PER_NODE, TZ, UX, UY, UZ
+    from bhadyn.model import DOF_PER_NODE, TZ, UX, UY, UZ
 
     fig = _figure(figsize=(9, 6), layout="constrained")
     ax = fig.subplots(1, 1)
@@ -200,7 +199,7 @@ def plot_trajectories(
     transient; see :mod:`bhadyn.analysis.summary`), with the whole run from rest faint in grey
     unless
     ``whole_run`` is False. The titles give the steady ranges (and the whole run's)."""
-    from bhadyn.analysis.summary import windows
+    from bhadyn.analysis import windows
 
     positions = list(sol.model.numerics.measuring_positions)
     n = max(len(positions), 1)
@@ -245,7 +244,7 @@ def plot_trajectories(
 def plot_timeseries(sol: Any) -> Figure:
     """x(t) and y(t) at each measuring position (mm), from rest (t = 0) to the end of the run;
     the discarded start-up transient (before the steady window) is shaded."""
-    from bhadyn.analysis.summary import windows
+    from bhadyn.analysis import windows
 
     positions = list(sol.model.numerics.measuring_positions)
     fig = _figure(figsize=(10, 5.5), layout="constrained")

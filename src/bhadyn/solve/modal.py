@@ -38,9 +38,8 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from bhadyn.fe.assembly import System, build_system
-from bhadyn.model.config import BHAModel
-from bhadyn.model.mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ
+from bhadyn.fe import System, build_system
+from bhadyn.model import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ, BHAModel
 from bhadyn.solve.statics import StaticResult, _contact_terms, solve_static
 
 FloatArray = NDArray[np.float64]

@@ -46,10 +46,9 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from bhadyn.fe.assembly import System, build_system
-from bhadyn.model.config import GRAVITY, BHAModel
-from bhadyn.model.mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ
-from bhadyn.physics.contact import wall_contact
+from bhadyn.fe import System, build_system, interpolate_lateral
+from bhadyn.model import DOF_PER_NODE, GRAVITY, TX, TY, TZ, UX, UY, UZ, BHAModel
+from bhadyn.physics import wall_contact
 from bhadyn.physics.imperfections import rotate_pairs
 from bhadyn.solve.integrators import GeneralizedAlpha, integrator
 from bhadyn.solve.statics import solve_static
@@ -175,20 +174,8 @@ class Solution:
 
     def trajectory(self, s: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(t, x, y) of the centre at ``s`` m from the bit (Hermite interpolation), s and m."""
-        from bhadyn.io.results import interpolate_lateral
-
         x, y = interpolate_lateral(self.s, self.u, s)
         return self.t, x, y
-
-    def to_xarray(self) -> Any:
-        from bhadyn.io.results import to_dataset
-
-        return to_dataset(self)
-
-    def save(self, path: Any) -> None:
-        from bhadyn.io.results import save_result
-
-        save_result(self, path)
 
 
 class _Dynamics:
@@ -496,7 +483,7 @@ def simulate(
     status = Status.SUCCESS
     message = "completed"
     band_cache: dict[tuple[float, float], FloatArray] = {}
-    from bhadyn.fe.assembly import to_banded
+    from bhadyn.fe import to_banded
 
     def const_band(h: float, rate: float) -> FloatArray:
         key = (h, rate)

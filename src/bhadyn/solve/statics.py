@@ -28,10 +28,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from bhadyn.fe.assembly import System, build_system
-from bhadyn.model.config import BHAModel
-from bhadyn.model.mesh import DOF_PER_NODE, UX, UY
-from bhadyn.physics.contact import wall_contact
+from bhadyn.fe import System, build_system
+from bhadyn.model import DOF_PER_NODE, UX, UY, BHAModel
+from bhadyn.physics import wall_contact
 
 FloatArray = NDArray[np.float64]
 

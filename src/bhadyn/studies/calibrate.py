@@ -39,7 +39,8 @@ from typing import Any
 
 import numpy as np
 
-from bhadyn.model.config import (
+from bhadyn.model import (
+    TARGET_DIR,
     BHAModel,
     ModelError,
     apply_overrides,
@@ -48,7 +49,6 @@ from bhadyn.model.config import (
     parse_override,
     raw_model,
 )
-from bhadyn.model.reference import TARGET_DIR
 from bhadyn.studies.job import SUMMARY, json_safe
 from bhadyn.studies.sweep import (
     Case,

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from bhadyn.model.config import BHAModel, dump_toml
+from bhadyn.model import BHAModel, dump_toml
 
 __all__ = ["run_job", "SUMMARY", "RESULT"]
 
@@ -54,9 +54,9 @@ def run_job(
     figures : also write the two figures
     result : also write result.nc (False: only model.toml and summary.json)
     """
-    from bhadyn.analysis.summary import summarize
-    from bhadyn.io.results import save_result
-    from bhadyn.solve.simulate import simulate
+    from bhadyn.analysis import summarize
+    from bhadyn.io import save_result
+    from bhadyn.solve import simulate
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -67,7 +67,7 @@ def run_job(
         save_result(sol, out / RESULT)
     (out / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
     if figures:
-        from bhadyn.plot.figures import plot_timeseries, plot_trajectories
+        from bhadyn.plot import plot_timeseries, plot_trajectories
 
         plot_trajectories(sol, summary).savefig(out / "trajectories.png", dpi=130)
         plot_timeseries(sol).savefig(out / "timeseries.png", dpi=110)

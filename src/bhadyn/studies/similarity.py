@@ -53,7 +53,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
-from bhadyn.model.config import GRAVITY, BHAModel, Section
+from bhadyn.model import GRAVITY, BHAModel, Section
 
 __all__ = [
     "PRESERVED_TOLERANCE",

@@ -49,16 +49,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from bhadyn.model.config import (
+from bhadyn.model import (
     BHAModel,
     ModelError,
+    ReferencePoint,
     apply_overrides,
     dump_toml,
     model_from_dict,
     parse_override,
     raw_model,
+    reference_table,
 )
-from bhadyn.model.reference import ReferencePoint, reference_table
 from bhadyn.studies.job import RESULT, SUMMARY, run_job
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -545,7 +546,7 @@ def _is_finished(directory: Path, digest: str, light: bool = False) -> bool:
 def _write_case_file(
     directory: Path, case: Case, study: str, summary: dict[str, Any] | None, error: str | None
 ) -> None:
-    from bhadyn import __version__
+    from bhadyn.version import __version__
 
     info = {
         "id": case.id,
@@ -904,7 +905,7 @@ def _cell(value: Any) -> Any:
 def _finish_study(
     study: Study, sdir: Path, cases: tuple[CaseResult, ...], *, figures: bool
 ) -> StudyResult:
-    from bhadyn import __version__
+    from bhadyn.version import __version__
 
     sdir.mkdir(parents=True, exist_ok=True)
     rows = _rows(study, cases)
@@ -985,8 +986,8 @@ def _num(value: Any, fmt: str = ".2f") -> str:
 
 def position_reference_markdown(rows: Sequence[dict[str, Any]], model: BHAModel) -> str:
     """The position study beside its reference table (:func:`reference_for`), as Markdown."""
-    from bhadyn import __version__
-    from bhadyn.analysis.summary import steady_start
+    from bhadyn.analysis import steady_start
+    from bhadyn.version import __version__
 
     m = model
     lines = [
@@ -1050,8 +1051,8 @@ def plot_study_trajectories(study: Study, cases: Sequence[CaseResult]) -> Figure
     conventions)."""
     import numpy as np
 
-    from bhadyn.analysis.summary import transient_time, windows
-    from bhadyn.io.results import load_result
+    from bhadyn.analysis import transient_time, windows
+    from bhadyn.io import load_result
     from bhadyn.plot.figures import _figure, plot_trajectory_panel
 
     panels = _panels(study, cases)
