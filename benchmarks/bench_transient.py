@@ -30,8 +30,8 @@ import time
 import numpy as np
 import scipy
 
-from bhadyn.model.config import load_model
-from bhadyn.solve.simulate import simulate
+from bhadyn.model import load_model
+from bhadyn.solve import simulate
 
 ELEMENTS = (50, 100, 200, 400)
 

@@ -42,8 +42,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from bhadyn.model.config import load_model
-from bhadyn.solve.simulate import simulate
+from bhadyn.model import load_model
+from bhadyn.solve import simulate
 
 POSITIONS = (1.0, 0.3)
 OUTPUT_INTERVAL = 2e-3  # s

@@ -22,9 +22,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 import bhadyn
-from bhadyn.model.config import load_model
-from bhadyn.solve.modal import solve_modes
-from bhadyn.solve.statics import solve_static
+from bhadyn.model import load_model
+from bhadyn.solve import solve_modes, solve_static
 
 GRAVITY = 9.80665
 L, D, E, RHO, NU = 2.0, 0.005, 3e9, 1200.0, 0.47

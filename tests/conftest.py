@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from bhadyn.model.config import BHAModel, load_model
+from bhadyn.model import BHAModel, load_model
 
 #: Standard gravity, m/s² (the value every check assumes).
 GRAVITY = 9.80665

@@ -13,16 +13,18 @@ from pathlib import Path
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.model.config import (
+from bhadyn.model import (
     MATERIALS,
     BHAModel,
     ModelError,
+    UnitError,
     default_model,
+    derived_numbers,
     dump_toml,
     load_model,
     parse_override,
+    to_si,
 )
-from bhadyn.model.units import UnitError, to_si
 from conftest import (
     GRAVITY,
     LAB_AREA,
@@ -118,7 +120,7 @@ def test_default_model_is_the_lab_rig():
 
 
 def test_derived_numbers_of_the_lab_rig():
-    d = default_model().derived()
+    d = derived_numbers(default_model())
     # By hand from docs/model.md, the rig: m = ρπd²/4 = 0.02356 kg/m, EI = Eπd⁴/64 = 0.0920 N·m².
     assert_allclose(d["mass_kg"], LAB_MASS_PER_LENGTH * LAB_LENGTH, rtol=1e-12)
     assert_allclose(d["buoyed_weight_N"], LAB_MASS_PER_LENGTH * GRAVITY * LAB_LENGTH, rtol=1e-12)
@@ -136,7 +138,9 @@ def test_buoyancy_reduces_the_weight():
     m = load_model(None, {"fluid.density": 1000.0})
     # w_b = g A (ρ − ρ_f): 200/1200 of the dry weight.
     assert_allclose(
-        m.derived()["buoyed_weight_N"], default_model().derived()["buoyed_weight_N"] / 6, rtol=1e-12
+        derived_numbers(m)["buoyed_weight_N"],
+        derived_numbers(default_model())["buoyed_weight_N"] / 6,
+        rtol=1e-12,
     )
 
 

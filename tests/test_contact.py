@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.physics.contact import wall_contact
+from bhadyn.physics import wall_contact
 
 CLEARANCE = 1.5e-3  # m, the lab rig's radial clearance (docs/model.md, the rig)
 RADIUS = 2.5e-3  # m, the rod's contact radius

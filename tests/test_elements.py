@@ -12,13 +12,15 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.fe.assembly import axial_force, build_system, scatter
-from bhadyn.fe.elements import (
+from bhadyn.fe import (
+    axial_force,
+    build_system,
     distributed_load_vectors,
     element_matrices,
+    scatter,
     shear_coefficient,
 )
-from bhadyn.model.mesh import build_mesh
+from bhadyn.model import build_mesh
 from conftest import GRAVITY, uniform_model
 
 # A stubby steel tube, so that rotary inertia, shear and the gyroscopic terms are not negligible.

@@ -1,4 +1,4 @@
-r"""Verification of the imperfections (bhadyn.physics.imperfections) and of internal damping.
+r"""Verification of the imperfections (bhadyn.model.imperfections) and of internal damping.
 
 What is checked, and against what (STYLE §7). All models are the uniform 5 mm PMMA rod of
 ``conftest.uniform_model`` (2 m, pinned–pinned unless stated, 8 mm hole, no WOB), built by
@@ -48,12 +48,10 @@ import scipy.sparse.linalg as spla
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from bhadyn.fe.assembly import build_system
-from bhadyn.model.config import ModelError
-from bhadyn.model.mesh import DOF_PER_NODE, TX, TY, TZ, UX, UY
-from bhadyn.solve.modal import solve_modes, whirl_stability
-from bhadyn.solve.simulate import Drive, _Dynamics, simulate
-from bhadyn.solve.statics import solve_static
+from bhadyn.fe import build_system
+from bhadyn.model import DOF_PER_NODE, TX, TY, TZ, UX, UY, ModelError
+from bhadyn.solve import Drive, simulate, solve_modes, solve_static, whirl_stability
+from bhadyn.solve.transient.dynamics import Dynamics
 from conftest import (
     GRAVITY,
     LAB_AREA,
@@ -682,7 +680,7 @@ def test_unbalance_loads_use_the_section_spin() -> None:
     q, v, a = _state(system, rng)
     drive = Drive(100.0 * 2 * math.pi / 60, 0.0)
     t = 0.37
-    f, *_ = _Dynamics(system).forces(q, v, a, t, drive, tangent=False)
+    f, *_ = Dynamics(system).forces(q, v, a, t, drive, tangent=False)
     f = f - system.f_static[free]  # constant speed: no drive inertia
 
     def full(x):
@@ -726,7 +724,7 @@ def test_load_tangents_match_finite_differences() -> None:
     blocks on ux, uy, uz, θx, θy, θz) against central differences. The loads are node-local,
     so one perturbation of a local DOF at every node at once gives a whole column."""
     system = _eccentric_system()
-    dyn = _Dynamics(system)
+    dyn = Dynamics(system)
     rng = np.random.default_rng(2)
     q, v, a = _state(system, rng)
     drive = Drive(100.0 * 2 * math.pi / 60, 0.4)

@@ -22,9 +22,9 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from bhadyn.fe.elements import shear_coefficient
-from bhadyn.model.mesh import UX, UY
-from bhadyn.solve.modal import solve_modes
+from bhadyn.fe import shear_coefficient
+from bhadyn.model import UX, UY
+from bhadyn.solve import solve_modes
 from conftest import LAB_EI, LAB_MASS_PER_LENGTH, uniform_model
 
 L = 2.0

@@ -10,9 +10,15 @@ from typer.testing import CliRunner
 
 from bhadyn import load_model
 from bhadyn.cli.app import app
-from bhadyn.fe.assembly import build_system
-from bhadyn.model.config import BUILTIN_MODELS, DEFAULT_MODEL, ModelError, default_model
-from bhadyn.physics.imperfections import bow_chord_offset_max, eccentricity_profile
+from bhadyn.fe import build_system
+from bhadyn.model import (
+    BUILTIN_MODELS,
+    DEFAULT_MODEL,
+    ModelError,
+    bow_chord_offset_max,
+    default_model,
+    eccentricity_profile,
+)
 
 
 @pytest.mark.parametrize("name", sorted(BUILTIN_MODELS))
@@ -92,7 +98,7 @@ def test_profile_of_a_sampled_half_sine_bends_like_the_half_sine():
     # at the ends, as the natural spline assumes). A free pinned–pinned rod
     # (no wall; the straight rod's sag subtracted, the system being linear) takes its bowed
     # shape, so the two static shapes must agree to the spline's interpolation error.
-    from bhadyn.solve.statics import solve_static
+    from bhadyn.solve import solve_static
 
     a, s1, s2, phase = 5e-4, 0.0, 2.0, 0.3
     rows = [

@@ -42,8 +42,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from bhadyn.model.config import load_model
-from bhadyn.solve.statics import SolverError, contact_intervals, solve_static
+from bhadyn.model import load_model
+from bhadyn.solve import SolverError, contact_intervals, solve_static
 from conftest import LAB_CLEARANCE, LAB_EI, LAB_LENGTH, LAB_WEIGHT_PER_LENGTH, uniform_model
 
 EI, W, C = LAB_EI, LAB_WEIGHT_PER_LENGTH, LAB_CLEARANCE
@@ -179,7 +179,7 @@ def test_result_independent_of_the_mesh(stiff):
 
 def _wall_start(model):
     """Initial guess with every contact node resting on the low side of the wall."""
-    from bhadyn.fe.assembly import build_system
+    from bhadyn.fe import build_system
 
     system = build_system(model)
     q0 = np.zeros(system.n_dof)

@@ -29,14 +29,17 @@ import pytest
 import scipy.linalg as sla
 from numpy.testing import assert_allclose
 
-from bhadyn.fe import interpolate_lateral
-from bhadyn.fe.assembly import build_system
-from bhadyn.model.config import load_model
-from bhadyn.model.mesh import DOF_PER_NODE, UX, UY
-from bhadyn.solve.integrators import GeneralizedAlpha
-from bhadyn.solve.modal import solve_modes
-from bhadyn.solve.simulate import Solution, Status, StepPolicy, simulate
-from bhadyn.solve.statics import solve_static
+from bhadyn.fe import build_system, interpolate_lateral
+from bhadyn.model import DOF_PER_NODE, UX, UY, load_model
+from bhadyn.solve import (
+    GeneralizedAlpha,
+    Solution,
+    Status,
+    StepPolicy,
+    simulate,
+    solve_modes,
+    solve_static,
+)
 
 #: Overrides that make the rig a linear, undamped, non-rotating string.
 LINEAR_UNDAMPED = [

@@ -7,11 +7,9 @@ the input conventions and :mod:`bhadyn.model.mesh` for the axes and DOF order.
 from __future__ import annotations
 
 from bhadyn.errors import BhadynWarning
-from bhadyn.io.results import load_result
-from bhadyn.model.config import BHAModel, ModelError, default_model, load_model
-from bhadyn.solve.modal import solve_modes
-from bhadyn.solve.simulate import Solution, Status, simulate
-from bhadyn.solve.statics import SolverError, solve_static
+from bhadyn.io import load_result
+from bhadyn.model import BHAModel, ModelError, default_model, load_model
+from bhadyn.solve import Solution, SolverError, Status, simulate, solve_modes, solve_static
 from bhadyn.version import __version__
 
 __all__ = [

@@ -24,7 +24,7 @@ def json_ready(obj: Any) -> Any:
     if obj is None or isinstance(obj, (bool, str)):
         return obj
     if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
+        return float(obj) if math.isfinite(obj) else None
     if isinstance(obj, int):
         return obj
     if isinstance(obj, Mapping):

@@ -22,8 +22,12 @@ from bhadyn.fe.elements import (
 from bhadyn.fe.interpolation import (
     interpolate_lateral,
 )
+from bhadyn.fe.loads import (
+    bow_load,
+)
 
 __all__ = [
+    "bow_load",
     "interpolate_lateral",
     "ContactNodes",
     "System",

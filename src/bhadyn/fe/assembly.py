@@ -19,8 +19,21 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from bhadyn.fe.elements import distributed_load_vectors, element_matrices, shear_coefficient
-from bhadyn.model import DOF_PER_NODE, GRAVITY, TX, TY, TZ, UX, UY, UZ, BHAModel, Mesh, build_mesh
-from bhadyn.physics.imperfections import bow_load, eccentricity_profile, node_masses
+from bhadyn.fe.loads import bow_load
+from bhadyn.model import (
+    DOF_PER_NODE,
+    TX,
+    TY,
+    TZ,
+    UX,
+    UY,
+    UZ,
+    BHAModel,
+    Mesh,
+    build_mesh,
+    eccentricity_profile,
+    tube_area,
+)
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -61,14 +74,9 @@ def to_banded(A: sp.spmatrix, lower: int, upper: int) -> FloatArray:
     return ab
 
 
-def buoyed_weight_per_length(model: BHAModel, mesh: Mesh) -> FloatArray:
-    """w_b = g A (ρ − ρ_f) per element, N/m (the same fluid inside and outside)."""
-    return GRAVITY * mesh.area * (mesh.density - model.fluid.density)
-
-
 def axial_force(model: BHAModel, mesh: Mesh) -> FloatArray:
     """Static axial force at element midpoints, N (tension positive), shape (n_elem,)."""
-    w_axial = buoyed_weight_per_length(model, mesh) * math.cos(model.wellbore.inclination)
+    w_axial = mesh.buoyed_weight * math.cos(model.wellbore.inclination)
     le = mesh.length
     below = np.concatenate([[0.0], np.cumsum(w_axial * le)[:-1]])
     return -model.operation.wob + below + w_axial * le / 2.0
@@ -146,18 +154,6 @@ class System:
     #: circulatory term in fixed axes.
     K_turned: sp.csr_matrix | None = None
 
-    def bow_force(self, psi: float = 0.0) -> FloatArray:
-        """Global load vector of the bow with every section turned by ψ (rad), N and N·m."""
-        from bhadyn.physics.imperfections import rotate_pairs
-
-        out = np.zeros(self.n_dof)
-        if self.bow_load.size:
-            f = rotate_pairs(self.bow_load, np.full(self.mesh.n_node, psi))
-            base = DOF_PER_NODE * np.arange(self.mesh.n_node)
-            for k, d in enumerate((UX, UY, TX, TY)):
-                out[base + d] = f[:, k]
-        return out
-
     @property
     def n_dof(self) -> int:
         return self.mesh.n_dof
@@ -185,8 +181,8 @@ def build_system(model: BHAModel, *, wall: bool = True, mesh: Mesh | None = None
     n_dof = mesh.n_dof
     fluid = model.fluid
     d_in = mesh.inner_diameter
-    a_outer = math.pi / 4 * mesh.outer_diameter**2
-    a_inner = math.pi / 4 * d_in**2
+    a_outer = tube_area(mesh.outer_diameter, 0.0)
+    a_inner = tube_area(d_in, 0.0)
     added = fluid.density * (fluid.added_mass_coefficient * a_outer + a_inner)
     kappa = (
         shear_coefficient(mesh.poisson_ratio, d_in / mesh.outer_diameter)
@@ -210,7 +206,7 @@ def build_system(model: BHAModel, *, wall: bool = True, mesh: Mesh | None = None
     G = scatter(em.gyroscopic, n_dof)
     K = (K_el + K_g).tocsr()
     # mass eccentricity: m e per node and the added polar inertia m e² on θz
-    m_node = node_masses(mesh)
+    m_node = mesh.node_mass
     ecc = model.eccentricity
     e_node = eccentricity_profile(ecc, mesh.s, float(mesh.s[-1]))
     me = m_node * e_node
@@ -221,7 +217,7 @@ def build_system(model: BHAModel, *, wall: bool = True, mesh: Mesh | None = None
     C = (model.damping.alpha * M + model.damping.beta * K_el).tocsr()
 
     inc = model.wellbore.inclination
-    w = buoyed_weight_per_length(model, mesh)
+    w = mesh.buoyed_weight
     zero = np.zeros(mesh.n_elem)
     f = scatter_vector(
         distributed_load_vectors(mesh.length, zero, -w * math.sin(inc), -w * math.cos(inc)), n_dof
@@ -262,7 +258,7 @@ def build_system(model: BHAModel, *, wall: bool = True, mesh: Mesh | None = None
         contact=contact,
         wall=wall,
         lateral_mass_per_length=mesh.mass_per_length + added,
-        bow_load=bow_load(model, mesh),
+        bow_load=bow_load(model.bows, mesh),
         mass_eccentricity=me,
         eccentricity_phase=ecc.phase + ecc.twist * mesh.s,
         K_turned=K_turned,

@@ -84,7 +84,8 @@ def shear_coefficient(poisson_ratio: FloatArray, diameter_ratio: FloatArray) -> 
     nu = np.asarray(poisson_ratio, dtype=float)
     m2 = np.asarray(diameter_ratio, dtype=float) ** 2
     a = (1.0 + m2) ** 2
-    return 6.0 * (1.0 + nu) * a / ((7.0 + 6.0 * nu) * a + (20.0 + 12.0 * nu) * m2)
+    kappa: FloatArray = 6.0 * (1.0 + nu) * a / ((7.0 + 6.0 * nu) * a + (20.0 + 12.0 * nu) * m2)
+    return kappa
 
 
 def plane_shape_functions(
@@ -155,7 +156,8 @@ def plane_shape_functions(
 
 def _integrate(a: FloatArray, b: FloatArray, length: FloatArray) -> FloatArray:
     """∫ aᵀ b dz over each element; a, b shape (n_elem, n_q, k) → (n_elem, k, k)."""
-    return np.einsum("q,eqi,eqj->eij", WEIGHTS, a, b) * length[:, None, None]
+    out: FloatArray = np.einsum("q,eqi,eqj->eij", WEIGHTS, a, b) * length[:, None, None]
+    return out
 
 
 def _both_planes(plane: FloatArray) -> FloatArray:

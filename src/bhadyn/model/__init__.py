@@ -1,22 +1,43 @@
-"""The model: validated configuration, units, the mesh and the reference data (the lowest room).
+"""The model: validated configuration, units, the mesh and the reference data (the lowest
+room).
 
 Other rooms import this room through this module; its own modules import each other
-directly."""
+directly. Layers inside the room, bottom up: units, quantities, sections, imperfections,
+config (the whole model), loading (files, built-ins, overrides), mesh, derived, reference."""
 
 from __future__ import annotations
 
 from bhadyn.model.config import (
-    BUILTIN_MODELS,
-    DEFAULT_MODEL,
-    GRAVITY,
-    MATERIALS,
+    DEFAULT_ELEMENTS,
     BHAModel,
+    Boundary,
+    Damping,
+    Fluid,
+    Numerics,
+    Operation,
+    Solver,
+    Wellbore,
+)
+from bhadyn.model.derived import (
+    derived_numbers,
+)
+from bhadyn.model.imperfections import (
     Bow,
     Eccentricity,
-    Material,
+    bow_chord_offset_max,
+    bow_curvature,
+    bow_offset,
+    chord_fit_problems,
+    eccentricity_profile,
+    magnitude_note,
+)
+from bhadyn.model.loading import (
+    BUILTIN_MODELS,
+    DEFAULT_MODEL,
+    MODEL_DIR,
     ModelError,
-    Section,
     apply_overrides,
+    builtin_model_dict,
     default_model,
     dump_toml,
     load_model,
@@ -36,6 +57,9 @@ from bhadyn.model.mesh import (
     build_mesh,
     nearest_node,
 )
+from bhadyn.model.quantities import (
+    GRAVITY,
+)
 from bhadyn.model.reference import (
     REFERENCE_SOURCES,
     STUDY_ROTARY_SPEED_RATIO,
@@ -43,27 +67,44 @@ from bhadyn.model.reference import (
     ReferencePoint,
     reference_table,
 )
+from bhadyn.model.sections import (
+    BHA,
+    MATERIALS,
+    Material,
+    Section,
+    tube_area,
+    tube_second_moment,
+)
 from bhadyn.model.units import (
     UnitError,
     to_si,
 )
 
 __all__ = [
-    "REFERENCE_SOURCES",
-    "STUDY_ROTARY_SPEED_RATIO",
+    "BHA",
     "BHAModel",
     "BUILTIN_MODELS",
+    "Boundary",
     "Bow",
+    "DEFAULT_ELEMENTS",
     "DEFAULT_MODEL",
     "DOF_PER_NODE",
+    "Damping",
     "Eccentricity",
+    "Fluid",
     "GRAVITY",
     "MATERIALS",
+    "MODEL_DIR",
     "Material",
     "Mesh",
     "ModelError",
+    "Numerics",
+    "Operation",
+    "REFERENCE_SOURCES",
     "ReferencePoint",
+    "STUDY_ROTARY_SPEED_RATIO",
     "Section",
+    "Solver",
     "TARGET_DIR",
     "TX",
     "TY",
@@ -72,15 +113,26 @@ __all__ = [
     "UY",
     "UZ",
     "UnitError",
+    "Wellbore",
     "apply_overrides",
+    "bow_chord_offset_max",
+    "bow_curvature",
+    "bow_offset",
     "build_mesh",
+    "builtin_model_dict",
+    "chord_fit_problems",
     "default_model",
+    "derived_numbers",
     "dump_toml",
+    "eccentricity_profile",
     "load_model",
+    "magnitude_note",
     "model_from_dict",
     "nearest_node",
     "parse_override",
     "raw_model",
     "reference_table",
     "to_si",
+    "tube_area",
+    "tube_second_moment",
 ]

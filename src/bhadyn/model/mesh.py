@@ -23,6 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bhadyn.model.config import BHAModel
+from bhadyn.model.quantities import GRAVITY
+from bhadyn.model.sections import tube_area, tube_second_moment
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -50,6 +52,15 @@ class Mesh:
     contact_diameter : diameter meeting the wall at each node, shape (n_node,), m
     tributary_length : length of string each node stands for, shape (n_node,), m
     measuring_nodes : node index of each measuring position, shape (n_meas,)
+    area : element cross-section areas, shape (n_elem,), m²
+    second_moment : element second moments of area, shape (n_elem,), m⁴
+    polar_moment : element polar moments of area (= torsion constant of a tube), m⁴
+    mass_per_length : ρA per element, kg/m
+    buoyed_weight : g A (ρ − ρ_f) per element (the same fluid inside and outside), N/m
+    node_mass : tributary mass of each node, shape (n_node,), kg
+
+    The section properties are computed once, here, from the sections' diameters and
+    materials (:mod:`bhadyn.model.sections`); every other room reads them from the mesh.
     """
 
     s: FloatArray
@@ -64,6 +75,12 @@ class Mesh:
     tributary_length: FloatArray
     measuring_positions: FloatArray
     measuring_nodes: IntArray
+    area: FloatArray
+    second_moment: FloatArray
+    polar_moment: FloatArray
+    mass_per_length: FloatArray
+    buoyed_weight: FloatArray
+    node_mass: FloatArray
 
     @property
     def n_node(self) -> int:
@@ -81,26 +98,6 @@ class Mesh:
     def length(self) -> FloatArray:
         """Element lengths, shape (n_elem,), m."""
         return np.diff(self.s)
-
-    @property
-    def area(self) -> FloatArray:
-        """Element cross-section areas, shape (n_elem,), m²."""
-        return math.pi / 4.0 * (self.outer_diameter**2 - self.inner_diameter**2)
-
-    @property
-    def second_moment(self) -> FloatArray:
-        """Element second moments of area, shape (n_elem,), m⁴."""
-        return math.pi / 64.0 * (self.outer_diameter**4 - self.inner_diameter**4)
-
-    @property
-    def polar_moment(self) -> FloatArray:
-        """Element polar moments of area (= torsion constant of a tube), m⁴."""
-        return 2.0 * self.second_moment
-
-    @property
-    def mass_per_length(self) -> FloatArray:
-        """ρA per element, kg/m."""
-        return self.density * self.area
 
     def nearest_node(self, s: float) -> int:
         """Index of the node nearest to ``s`` m from the bit (the lower one on a tie).
@@ -180,6 +177,13 @@ def build_mesh(model: BHAModel) -> Mesh:
     trib = np.zeros(s.size)
     trib[:-1] += le / 2
     trib[1:] += le / 2
+    area = tube_area(od, idd)
+    second = tube_second_moment(od, idd)
+    mass_per_length = rho * area
+    m_elem = mass_per_length * le
+    node_mass = np.zeros(s.size)
+    node_mass[:-1] += m_elem / 2
+    node_mass[1:] += m_elem / 2
     return Mesh(
         s=s,
         section=sec_idx,
@@ -193,4 +197,10 @@ def build_mesh(model: BHAModel) -> Mesh:
         tributary_length=trib,
         measuring_positions=meas,
         measuring_nodes=meas_nodes,
+        area=area,
+        second_moment=second,
+        polar_moment=2.0 * second,
+        mass_per_length=mass_per_length,
+        buoyed_weight=GRAVITY * area * (rho - model.fluid.density),
+        node_mass=node_mass,
     )

@@ -24,7 +24,7 @@ def registry() -> Any:
     """The shared pint registry, with the oilfield units pint lacks (``ppg``)."""
     import pint
 
-    ureg = pint.UnitRegistry()
+    ureg: Any = pint.UnitRegistry()
     ureg.define("ppg = pound / gallon")
     ureg.define("ppf = pound / foot")
     return ureg

@@ -1,38 +1,37 @@
-"""Solvers: statics, modes and the transient engine.
+"""Solvers: statics on the wall, modes and whirl stability, and the transient engine.
 
 Other rooms import this room through this module; its own modules import each other
-directly."""
+directly.
+"""
 
 from __future__ import annotations
 
-from bhadyn.solve.modal import (
-    ModalResult,
-    solve_modes,
-    whirl_stability,
-)
-from bhadyn.solve.simulate import (
-    SimulationError,
-    Solution,
-    Status,
-    duration_of,
-    simulate,
-)
-from bhadyn.solve.statics import (
-    SolverError,
-    StaticResult,
-    contact_intervals,
-    solve_static,
-)
+from bhadyn.solve.modal import ModalResult, solve_modes, whirl_stability
+from bhadyn.solve.statics import SolverError, StaticResult, contact_intervals, solve_static
+from bhadyn.solve.transient.control import StepPolicy
+from bhadyn.solve.transient.drive import Drive
+from bhadyn.solve.transient.engine import TransientSettings, duration_of, simulate
+from bhadyn.solve.transient.newton import NewtonPolicy
+from bhadyn.solve.transient.scheme import GeneralizedAlpha, integrator
+from bhadyn.solve.transient.solution import SimulationError, Solution, Status
+from bhadyn.solve.transient.stats import Stats
 
 __all__ = [
+    "Drive",
+    "GeneralizedAlpha",
     "ModalResult",
+    "NewtonPolicy",
     "SimulationError",
     "Solution",
     "SolverError",
     "StaticResult",
+    "Stats",
     "Status",
+    "StepPolicy",
+    "TransientSettings",
     "contact_intervals",
     "duration_of",
+    "integrator",
     "simulate",
     "solve_modes",
     "solve_static",

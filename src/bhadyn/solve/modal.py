@@ -31,7 +31,7 @@ with a single speed the frequencies are taken as speed-independent. All values S
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 import scipy.linalg as sla
@@ -115,7 +115,7 @@ def _classify(
 ) -> tuple[ModeType, Literal["forward", "backward"] | None]:
     Mphi = Mf @ phi
     energy = {k: float(np.real(np.vdot(phi[g], Mphi[g]))) for k, g in _groups(system).items()}
-    kind: ModeType = max(energy, key=lambda k: energy[k])  # type: ignore[assignment]
+    kind = cast(ModeType, max(energy, key=lambda k: energy[k]))
     if kind != "lateral" or spin == 0.0:
         return kind, None
     local = system.free % DOF_PER_NODE

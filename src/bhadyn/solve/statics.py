@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 
 from bhadyn.fe import System, build_system
 from bhadyn.model import DOF_PER_NODE, UX, UY, BHAModel
-from bhadyn.physics import wall_contact
+from bhadyn.physics import bow_force, wall_contact
 
 FloatArray = NDArray[np.float64]
 
@@ -186,7 +186,7 @@ def solve_static(
     mdl = system.model
     free = system.free
     Kf = system.reduce(system.K)
-    f_full = system.f_static + system.bow_force(0.0)  # the bow at its phase at t = 0
+    f_full = system.f_static + bow_force(system, 0.0)  # the bow at its phase at t = 0
     ff = f_full[free]
     q = np.zeros(system.n_dof) if q0 is None else np.array(q0, dtype=float)
     tol = mdl.numerics.static_tolerance
@@ -272,7 +272,7 @@ def _static_result(system: System, q: FloatArray, iterations: int) -> StaticResu
     s_c = mesh.s[in_contact]
     total = float(mesh.s[-1])
     # Reactions: what the supports must supply, R = K q − f − f_c at the constrained DOFs.
-    r_full = system.K @ q - system.f_static - system.bow_force(0.0) - fc
+    r_full = system.K @ q - system.f_static - bow_force(system, 0.0) - fc
     reactions: dict[str, dict[str, list[float]]] = {}
     for name, node in (("bit", 0), ("top", mesh.n_node - 1)):
         block = r_full[DOF_PER_NODE * node : DOF_PER_NODE * node + 6]

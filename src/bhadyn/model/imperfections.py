@@ -32,38 +32,96 @@ with :math:`\dot\psi` the section's actual spin (drive speed plus twist rate), t
 torque of the offset weight (:math:`g_\perp = g \sin i` across the hole), and the added polar
 inertia :math:`m e^2` on the torsional DOF (in the mass matrix).
 
-All values SI; nodal arrays have shape (n_node, …).
+This module holds the description (the :class:`Bow` and :class:`Eccentricity` sections of a
+model) and the geometry of the reference shape; the loads they cause are assembled in
+:mod:`bhadyn.fe.loads` and turned with the string in :mod:`bhadyn.physics`. All values SI.
 """
 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
+from pydantic import Field, model_validator
 
-from bhadyn.fe.elements import XZ, YZ, YZ_SIGN, plane_shape_functions
-from bhadyn.model import Mesh
-
-if TYPE_CHECKING:
-    from bhadyn.model import BHAModel, Bow, Eccentricity
+from bhadyn.model.quantities import GRAVITY, Angle, AnglePerLength, Frozen, Length
+from bhadyn.model.sections import Section
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
 __all__ = [
-    "bow_offset",
-    "bow_curvature",
-    "bow_load",
+    "Bow",
+    "Eccentricity",
     "bow_chord_offset_max",
+    "bow_curvature",
+    "bow_offset",
+    "chord_fit_problems",
     "eccentricity_profile",
-    "node_masses",
-    "rotate_pairs",
+    "magnitude_note",
 ]
 
-#: Gauss points per element for the smooth part of the reference curvature.
-_N_GAUSS = 12
+
+class Eccentricity(Frozen):
+    """Mass eccentricity e (m) of the sections, phase (rad) at the bit, twist (rad/m).
+
+    ``shape = "uniform"`` gives e everywhere; ``"half_sine"`` gives e·sin(π s / L). The mass
+    centre of a section sits e from its geometric centre, at the angle ψ0 + twist·s in the
+    section, and turns with it. Physically e is well inside the section: the model rejects
+    e ≥ the outer radius. No eccentricity by default.
+    """
+
+    magnitude: Length = Field(default=0.0, ge=0.0, description="m")
+    phase: Angle = Field(default=0.0, description="rad")
+    twist: AnglePerLength = Field(default=0.0, description="rad/m")
+    shape: Literal["uniform", "half_sine"] = "uniform"
+
+
+class Bow(Frozen):
+    """Initial bend of the collar: its stress-free centreline, turning with the string (m, rad).
+
+    The elastic force acts on the displacement from the bowed shape, K·(q − q₀(ψ)); q₀ turns
+    with each section's rotation angle ψ. Shapes (offsets are in the direction ``phase``,
+    measured in the section from +x at t = 0, counterclockwise seen from the surface):
+
+    - ``"none"``: a straight collar (the default);
+    - ``"half_sine"``: offset ``amplitude``·sin(π (s − start)/(end − start)) on
+      [start, end], straight and on the axis line outside;
+    - ``"bend"``: a local bend (a bent sub) of ``angle`` at ``position`` from the bit, the
+      collar straight on both sides;
+    - ``"profile"``: a measured table of rows (s, offset, phase), interpolated by a natural
+      cubic spline between its first and last rows; straight (continuing the end tangents)
+      outside them.
+    """
+
+    shape: Literal["none", "half_sine", "bend", "profile"] = "none"
+    amplitude: Length = Field(default=0.0, ge=0.0, description="half-sine peak offset, m")
+    start: Length = Field(default=0.0, ge=0.0, description="half-sine start, m from the bit")
+    end: Length | None = Field(default=None, gt=0.0, description="half-sine end, m from bit")
+    position: Length = Field(default=0.0, ge=0.0, description="bend position, m from the bit")
+    angle: Angle = Field(default=0.0, ge=0.0, le=0.5, description="bend angle, rad")
+    phase: Angle = Field(default=0.0, description="direction of the offset at t = 0, rad")
+    profile: tuple[tuple[Length, Length, Angle], ...] = Field(
+        default=(), description="rows of (s m, offset m, phase rad)"
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> Bow:
+        if self.end is not None and self.end <= self.start:
+            raise ValueError(
+                f"bow.end {self.end} m must be above bow.start {self.start} m"
+            )
+        if self.shape == "profile":
+            if len(self.profile) < 2:
+                raise ValueError("bow.profile needs at least two rows (s, offset, phase)")
+            ss = [row[0] for row in self.profile]
+            if any(b <= a for a, b in zip(ss, ss[1:], strict=False)):
+                raise ValueError("bow.profile: s must increase strictly from row to row")
+        return self
+
 
 
 def _half_sine_span(bow: Bow, length: float) -> tuple[float, float]:
@@ -91,11 +149,15 @@ def bow_offset(bow: Bow, s: FloatArray, length: float) -> ComplexArray:
     if bow.shape == "half_sine":
         a, b = _half_sine_span(bow, length)
         inside = (s >= a) & (s <= b)
-        return np.where(inside, bow.amplitude * np.sin(np.pi * (s - a) / (b - a)), 0.0) * direction
+        offset: ComplexArray = (
+            np.where(inside, bow.amplitude * np.sin(np.pi * (s - a) / (b - a)), 0.0) * direction
+        )
+        return offset
     if bow.shape == "bend":
         # the collar turns by −angle (toward −phase) above the bend, so that relative to the
         # line through its ends the bend's vertex stands out toward +phase
-        return -bow.angle * np.maximum(0.0, s - bow.position) * direction
+        bend: ComplexArray = -bow.angle * np.maximum(0.0, s - bow.position) * direction
+        return bend
     knots, spl = _profile_spline(bow)
     lo, hi = knots[0], knots[-1]
     sc = np.clip(s, lo, hi)
@@ -145,66 +207,8 @@ def bow_chord_offset_max(bows: tuple[Bow, ...], s: FloatArray, length: float) ->
         z += bow_offset(bow, s, length)
         ends += bow_offset(bow, np.array([0.0, length]), length)
     chord = ends[0] + (ends[1] - ends[0]) * s / length
-    return np.abs(z - chord)
-
-
-def _plane_load(mesh: Mesh, kappa_plane: FloatArray, xi: FloatArray, w: FloatArray) -> FloatArray:
-    """∫ EI dNbᵀ κ ds per element; kappa_plane (n_elem, n_q) → (n_elem, 4)."""
-    L = mesh.length
-    _, _, _, dNb = plane_shape_functions(xi, L, np.zeros_like(L))
-    EI = mesh.youngs_modulus * mesh.second_moment
-    return np.einsum("q,eqi,eq->ei", w, dNb, kappa_plane) * (EI * L)[:, None]
-
-
-def bow_load(model: BHAModel, mesh: Mesh) -> FloatArray:
-    """Equivalent nodal load of the model's bows in the sections' frame at t = 0.
-
-    Returns
-    -------
-    shape (n_node, 4): [fx, fy, mx, my] on the DOFs [ux, uy, θx, θy]; N and N·m.
-    """
-    out = np.zeros((mesh.n_node, 4))
-    for bow in model.bows:
-        out += _single_bow_load(bow, mesh)
+    out: FloatArray = np.abs(z - chord)
     return out
-
-
-def _single_bow_load(bow: Bow, mesh: Mesh) -> FloatArray:
-    out = np.zeros((mesh.n_node, 4))
-    if bow.shape == "none":
-        return out
-    L_total = float(mesh.s[-1])
-    gx, gw = np.polynomial.legendre.leggauss(_N_GAUSS)
-    xi, w = 0.5 * (gx + 1.0), 0.5 * gw
-    s_q = mesh.s[:-1, None] + mesh.length[:, None] * xi[None, :]
-    kappa, kinks = bow_curvature(bow, s_q, L_total)
-    fe = np.zeros((mesh.n_elem, 12))
-    fe[:, XZ] += _plane_load(mesh, kappa.real, xi, w)
-    fe[:, YZ] += _plane_load(mesh, kappa.imag, xi, w) * YZ_SIGN
-    EI = mesh.youngs_modulus * mesh.second_moment
-    for s_k, jump in kinks:
-        # a kink on a node is shared by the two elements that meet there
-        hits = np.flatnonzero((mesh.s[:-1] <= s_k + 1e-12) & (mesh.s[1:] >= s_k - 1e-12))
-        for e in hits:
-            xk = np.array([(s_k - mesh.s[e]) / mesh.length[e]])
-            Le = mesh.length[e : e + 1]
-            _, _, _, dNb = plane_shape_functions(xk, Le, np.zeros(1))
-            row = EI[e] * dNb[0, 0] / hits.size
-            fe[e, XZ] += row * jump.real
-            fe[e, YZ] += row * jump.imag * YZ_SIGN
-    # element → node: [ux, uy, θx, θy] = element DOFs [0, 1, 3, 4] and [6, 7, 9, 10]
-    out[:-1] += fe[:, [0, 1, 3, 4]]
-    out[1:] += fe[:, [6, 7, 9, 10]]
-    return out
-
-
-def node_masses(mesh: Mesh) -> FloatArray:
-    """Tributary mass of each node, kg, shape (n_node,)."""
-    m_elem = mesh.mass_per_length * mesh.length
-    m_node = np.zeros(mesh.n_node)
-    m_node[:-1] += m_elem / 2
-    m_node[1:] += m_elem / 2
-    return m_node
 
 
 def eccentricity_profile(ecc: Eccentricity, s: FloatArray, length: float) -> FloatArray:
@@ -215,23 +219,18 @@ def eccentricity_profile(ecc: Eccentricity, s: FloatArray, length: float) -> Flo
     return ecc.magnitude * np.sin(np.pi * s / length)
 
 
-def rotate_pairs(vec: FloatArray, psi: FloatArray) -> FloatArray:
-    """Turn the pairs (x, y) of ``vec`` (n, 2k) by ψ (n,) rad counterclockwise about +z."""
-    c, s = np.cos(psi)[:, None], np.sin(psi)[:, None]
-    x, y = vec[:, 0::2], vec[:, 1::2]
-    out = np.empty_like(vec)
-    out[:, 0::2] = c * x - s * y
-    out[:, 1::2] = s * x + c * y
-    return out
-
-
-def chord_fit_problems(model: BHAModel) -> list[str]:
-    """Why the model's bow or eccentricity is physically impossible (empty when fine)."""
+def chord_fit_problems(
+    sections: Sequence[Section],
+    bows: tuple[Bow, ...],
+    ecc: Eccentricity,
+    hole_diameter: float,
+) -> list[str]:
+    """Why a string's bows or eccentricity are physically impossible (empty when fine):
+    sections from the bit up, the hole diameter in m."""
     problems: list[str] = []
-    L = model.length
-    edges = np.concatenate([[0.0], np.cumsum([sec.length for sec in model.bha.sections])])
-    ecc = model.eccentricity
-    for i, sec in enumerate(model.bha.sections):
+    L = float(sum(sec.length for sec in sections))
+    edges = np.concatenate([[0.0], np.cumsum([sec.length for sec in sections])])
+    for i, sec in enumerate(sections):
         s = np.linspace(edges[i], edges[i + 1], 201)
         radius = sec.outer_diameter / 2
         e_max = float(np.max(eccentricity_profile(ecc, s, L)))
@@ -241,10 +240,10 @@ def chord_fit_problems(model: BHAModel) -> list[str]:
                 f"bha.sections.{i} {e_max:.4g} m off its axis, outside the section; allowed: "
                 f"less than its outer radius {radius:.4g} m"
             )
-        if sec.kind == "bit" or not model.bows:
+        if sec.kind == "bit" or not bows:
             continue
-        clearance = (model.wellbore.diameter - sec.wall_contact_diameter) / 2
-        offset = float(np.max(bow_chord_offset_max(model.bows, s, L)))
+        clearance = (hole_diameter - sec.wall_contact_diameter) / 2
+        offset = float(np.max(bow_chord_offset_max(bows, s, L)))
         if offset > clearance * (1 + 1e-9) + 1e-12:
             problems.append(
                 f"bows: the bowed centreline stands {offset:.4g} m off the line through the "
@@ -252,7 +251,7 @@ def chord_fit_problems(model: BHAModel) -> list[str]:
                 f"{clearance:.4g} m: it does not fit in the hole; allowed: at most the "
                 "clearance"
             )
-    for k, bow in enumerate(model.bows):
+    for k, bow in enumerate(bows):
         placed = (("start", bow.start), ("end", bow.end), ("position", bow.position))
         for name, value in placed:
             if value is not None and value > L * (1 + 1e-12):
@@ -266,17 +265,22 @@ def chord_fit_problems(model: BHAModel) -> list[str]:
     return problems
 
 
-def magnitude_note(model: BHAModel) -> dict[str, float]:
-    """Derived numbers of the imperfections (SI) for ``bhadyn check``."""
-    L = model.length
+def magnitude_note(
+    length: float,
+    bows: tuple[Bow, ...],
+    ecc: Eccentricity,
+    rotary_speed: float,
+    inclination: float,
+) -> dict[str, float]:
+    """Derived numbers of the imperfections (SI) for ``bhadyn check``: the string's length (m),
+    rotary speed (rad/s) and the hole's inclination (rad) given."""
+    L = length
     s = np.linspace(0.0, L, 2001)
-    omega = model.operation.rotary_speed
-    from bhadyn.model import GRAVITY
-
-    g_perp = GRAVITY * math.sin(model.wellbore.inclination)
-    e = eccentricity_profile(model.eccentricity, s, L)
+    omega = rotary_speed
+    g_perp = GRAVITY * math.sin(inclination)
+    e = eccentricity_profile(ecc, s, L)
     return {
-        "bow_max_offset_m": float(np.max(bow_chord_offset_max(model.bows, s, L))),
+        "bow_max_offset_m": float(np.max(bow_chord_offset_max(bows, s, L))),
         "eccentricity_max_m": float(np.max(e)),
         "centrifugal_to_gravity": float(np.max(e) * omega**2 / g_perp) if g_perp > 0 else math.inf,
     }

@@ -1,0 +1,62 @@
+"""Derived numbers of a model, for ``bhadyn check`` and reports: per section and in total.
+
+Every number comes from the mesh's section properties (:class:`bhadyn.model.Mesh`), so that
+each is computed in one place.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from bhadyn.model.config import BHAModel
+from bhadyn.model.imperfections import magnitude_note
+from bhadyn.model.mesh import build_mesh
+
+__all__ = ["derived_numbers"]
+
+
+def derived_numbers(model: BHAModel) -> dict[str, Any]:
+    """Mass (kg), clearance (m), EI (N·m²), EA (N), GJ (N·m²) and buoyed weight (N/m) per
+    section and in total (kg, N); the bows' largest offset (m) and the eccentricity's
+    centrifugal-to-gravity ratio.
+
+    >>> from bhadyn.model.loading import default_model
+    >>> round(derived_numbers(default_model())["length_m"], 3)
+    2.0
+    """
+    mesh = build_mesh(model)
+    le = mesh.length
+    rows = []
+    for k, sec in enumerate(model.bha.sections):
+        elems = np.flatnonzero(mesh.section == k)
+        e = int(elems[0])
+        rows.append(
+            {
+                "kind": sec.kind,
+                "length_m": sec.length,
+                "mass_kg": float(np.sum(mesh.mass_per_length[elems] * le[elems])),
+                "mass_per_length_kg_m": float(mesh.mass_per_length[e]),
+                "EI_Nm2": float(mesh.youngs_modulus[e] * mesh.second_moment[e]),
+                "EA_N": float(mesh.youngs_modulus[e] * mesh.area[e]),
+                "GJ_Nm2": float(mesh.shear_modulus[e] * mesh.polar_moment[e]),
+                "radial_clearance_m": (model.wellbore.diameter - sec.wall_contact_diameter) / 2.0,
+                "buoyed_weight_N_m": float(mesh.buoyed_weight[e]),
+            }
+        )
+    total_buoyed = float(np.sum(mesh.buoyed_weight * le))
+    inclination = model.wellbore.inclination
+    return {
+        "length_m": model.length,
+        "mass_kg": float(np.sum(mesh.mass_per_length * le)),
+        "buoyed_weight_N": total_buoyed,
+        "lateral_weight_N": total_buoyed * math.sin(inclination),
+        "axial_weight_N": total_buoyed * math.cos(inclination),
+        "rotary_speed_rad_s": model.operation.rotary_speed,
+        "sections": rows,
+        "imperfections": magnitude_note(
+            model.length, model.bows, model.eccentricity, model.operation.rotary_speed, inclination
+        ),
+    }

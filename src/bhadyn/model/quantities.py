@@ -1,0 +1,67 @@
+"""Unit-carrying field types of the model description, and its frozen base class.
+
+A field typed :data:`Length` (etc.) accepts a bare number (SI) or a unit string (``"5 mm"``)
+converted through pint; ``RotarySpeedRPM`` is the one non-SI type (bare numbers are r/min).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict
+
+from bhadyn.model.units import UnitError, to_si
+
+__all__ = [
+    "GRAVITY",
+    "Angle",
+    "AnglePerLength",
+    "DampingPerLength",
+    "Density",
+    "Force",
+    "Frequency",
+    "Frozen",
+    "Length",
+    "Pressure",
+    "RotarySpeedRPM",
+    "Speed",
+    "StiffnessPerLength",
+    "Time",
+]
+
+#: Standard gravity, m/s².
+GRAVITY = 9.80665
+
+
+def _quantity(unit: str) -> BeforeValidator:
+    """A pydantic pre-validator turning a number or unit string into a float in ``unit``."""
+
+    def convert(value: Any) -> Any:
+        if value is None:
+            return None
+        try:
+            return to_si(value, unit)
+        except UnitError as exc:
+            raise ValueError(str(exc)) from None
+
+    return BeforeValidator(convert)
+
+
+Length = Annotated[float, _quantity("m")]
+Density = Annotated[float, _quantity("kg/m^3")]
+Pressure = Annotated[float, _quantity("Pa")]
+Force = Annotated[float, _quantity("N")]
+Time = Annotated[float, _quantity("s")]
+Angle = Annotated[float, _quantity("rad")]
+AnglePerLength = Annotated[float, _quantity("rad/m")]
+Speed = Annotated[float, _quantity("m/s")]
+StiffnessPerLength = Annotated[float, _quantity("N/m^2")]
+DampingPerLength = Annotated[float, _quantity("N*s/m^2")]
+Frequency = Annotated[float, _quantity("1/s")]
+RotarySpeedRPM = Annotated[float, _quantity("rpm")]
+
+
+class Frozen(BaseModel):
+    """Base of every model section: immutable, no unknown keys, defaults validated."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", validate_default=True)

@@ -1,0 +1,92 @@
+"""Step-size control: accept or reject an attempt, and the next step.
+
+An attempt is rejected when Newton did not converge, or when too many nodes changed contact
+state in one step (:attr:`StepPolicy.max_contact_change`); the step is then halved. After
+:data:`GROW_AFTER` good steps at a reduced step it is doubled again, up to the nominal step.
+Below ``dt_min`` the run stops. :func:`divergence` tells a state that has left the physics
+(a node deeper in the wall than its clearance).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bhadyn.model import Mesh
+from bhadyn.physics import ContactForces
+from bhadyn.solve.transient.dynamics import Dynamics
+from bhadyn.solve.transient.newton import Attempt
+
+__all__ = ["GROW_AFTER", "StepController", "StepPolicy", "divergence"]
+
+#: Successful steps at a reduced step before it is doubled again.
+GROW_AFTER = 8
+
+
+@dataclass(frozen=True)
+class StepPolicy:
+    """Nominal step ``dt``, floor ``dt_min`` (s) and the tolerated share of nodes that change
+    contact state in one step before it is retried at half the step."""
+
+    dt: float = 1e-3
+    dt_min: float = 1e-6
+    max_contact_change: float = 0.25
+
+
+class StepController:
+    """Decides each step's size and whether an attempt is accepted."""
+
+    def __init__(self, policy: StepPolicy, output_interval: float, n_contact_nodes: int):
+        self.policy = policy
+        self.nominal = min(policy.dt, output_interval)
+        self.dt = self.nominal
+        self.good = 0
+        self.n_contact_nodes = n_contact_nodes
+
+    def step(self, t: float, next_output: float, t_end: float) -> float:
+        """The next step from ``t`` (s): the current step, cut to land on the next output time
+        and on the end of the run."""
+        h = min(self.dt, next_output - t, t_end - t)
+        return h if h > 0 else self.dt
+
+    def acceptable(self, attempt: Attempt, previous: ContactForces | None) -> bool:
+        """Whether to accept a converged attempt: not too many contact changes at once."""
+        if not attempt.converged:
+            return False
+        res = attempt.contact
+        if res is None or previous is None:
+            return True
+        changed = int(np.count_nonzero(res.in_contact != previous.in_contact))
+        limit = max(2, self.policy.max_contact_change * self.n_contact_nodes)
+        return not (changed > limit and attempt.h > 4 * self.policy.dt_min)
+
+    def rejected(self, h: float) -> bool:
+        """Halve the step after a rejected attempt of ``h`` s; True when it fell below
+        ``dt_min`` (the run cannot go on)."""
+        self.dt = h / 2
+        self.good = 0
+        return self.dt < self.policy.dt_min
+
+    def accepted(self) -> None:
+        """Count a good step; grow a reduced step after :data:`GROW_AFTER` of them."""
+        self.good += 1
+        if self.dt < self.nominal and self.good >= GROW_AFTER:
+            self.dt = min(self.nominal, 2 * self.dt)
+            self.good = 0
+
+
+def divergence(dyn: Dynamics, mesh: Mesh, contact: ContactForces | None, t: float) -> str | None:
+    """Why the state at ``t`` (s) has diverged, or None: a node deeper in the wall than its
+    clearance (or than 1e-3 of the string's length)."""
+    if contact is None or not np.any(
+        contact.gap > np.maximum(dyn.c_clear, 1e-3 * mesh.s[-1])
+    ):
+        return None
+    worst = int(dyn.active[int(np.argmax(contact.gap))])
+    return (
+        f"diverged at t = {t:.6g} s: node at s = {mesh.s[worst]:.4g} m is "
+        f"{contact.gap.max():.3g} m into the wall (more than its clearance); the contact "
+        "stiffness or the time step may be too large/small — results are kept up to "
+        "this time"
+    )

@@ -1,0 +1,239 @@
+r"""Transient dynamics: the time loop of docs/theory.md.
+
+Solves, on the free DOFs,
+
+.. math::
+
+    M \ddot q + (C + \Omega_z(t) G)\dot q + K q = f_s + f_e(q, t) + f_c(q, \dot q, t)
+        + f_d(\dot q) - M r\,\ddot\varphi(t),
+
+where ``q`` is the motion *relative to the rigid rotation* φ(t) of the drive
+(:class:`~bhadyn.solve.transient.drive.Drive`): the total rotation of a section is
+:math:`\varphi(t) + q_{\theta z}`. Writing the motion relative to φ keeps the Rayleigh damping
+``C = αM + βK`` off the rigid spin and makes the top's prescribed rotation a homogeneous
+constraint. ``r`` has 1 on every θz DOF; ``G`` is the gyroscopic matrix per rad/s of spin.
+The loads are those of :mod:`bhadyn.solve.transient.dynamics`.
+
+:func:`simulate` wires four parts together: the scheme
+(:class:`~bhadyn.solve.transient.scheme.GeneralizedAlpha`: predictor, residual and tangent
+coefficients, corrector), Newton's method on each step
+(:class:`~bhadyn.solve.transient.newton.NewtonStepper`, banded LU), the step controller
+(:class:`~bhadyn.solve.transient.control.StepController`: accept or reject, next step) and the
+output policy (:class:`~bhadyn.solve.transient.output.OutputPolicy`, what is stored). A step
+whose Newton iterations fail, or in which too many nodes change contact state, is retried at
+half the step; below ``solver.dt_min`` the run stops with a :class:`Status` that says what
+failed and when, keeping everything computed so far. All values SI.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bhadyn.fe import System, build_system
+from bhadyn.model import DOF_PER_NODE, UX, UY, UZ, BHAModel
+from bhadyn.solve.statics import solve_static
+from bhadyn.solve.transient.control import StepController, StepPolicy, divergence
+from bhadyn.solve.transient.drive import Drive
+from bhadyn.solve.transient.dynamics import Dynamics
+from bhadyn.solve.transient.newton import NewtonPolicy, NewtonStepper
+from bhadyn.solve.transient.output import OutputPolicy, Recorder
+from bhadyn.solve.transient.scheme import GeneralizedAlpha, State, integrator
+from bhadyn.solve.transient.solution import SimulationError, Solution, Status
+from bhadyn.solve.transient.stats import Stats
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["TransientSettings", "duration_of", "simulate"]
+
+
+def duration_of(model: BHAModel) -> float:
+    """Simulated time of a run, s: ``solver.duration`` or ``solver.revolutions`` turns."""
+    sv = model.solver
+    if sv.duration is not None:
+        return sv.duration
+    omega = model.operation.rotary_speed
+    if omega <= 0:
+        return 2.0
+    return model.operation.ramp_time + (sv.revolutions or 10.0) * 2 * math.pi / omega
+
+
+@dataclass(frozen=True)
+class TransientSettings:
+    """The integrator policy of a run: scheme, Newton policy, step policy, output interval
+    (s) and duration (s); from the model's ``solver`` section, each part replaceable."""
+
+    scheme: GeneralizedAlpha
+    newton: NewtonPolicy
+    steps: StepPolicy
+    output_interval: float
+    duration: float
+
+    @classmethod
+    def of(cls, model: BHAModel) -> TransientSettings:
+        """The settings the model asks for."""
+        sv = model.solver
+        return cls(
+            integrator(sv.integrator, sv.rho_inf),
+            NewtonPolicy(sv.newton_tolerance, sv.newton_max_iterations),
+            StepPolicy(sv.dt, sv.dt_min, sv.max_contact_change),
+            sv.output_interval,
+            duration_of(model),
+        )
+
+    def overridden(
+        self,
+        scheme: GeneralizedAlpha | None = None,
+        newton: NewtonPolicy | None = None,
+        steps: StepPolicy | None = None,
+        output_interval: float | None = None,
+        duration: float | None = None,
+    ) -> TransientSettings:
+        """These settings with the parts that are given replaced (interval, duration in s)."""
+        return replace(
+            self,
+            scheme=scheme or self.scheme,
+            newton=newton or self.newton,
+            steps=steps or self.steps,
+            output_interval=output_interval or self.output_interval,
+            duration=self.duration if duration is None else duration,
+        )
+
+    def stats(self, state: State, counts: dict[str, int], wall_s: float) -> Stats:
+        """The run's statistics when it ended in ``state`` after ``wall_s`` s of wall time."""
+        sc, st, nw = self.scheme, self.steps, self.newton
+        return Stats(
+            steps=counts["steps"],
+            rejected_steps=counts["rejected_steps"],
+            newton_iterations=counts["newton_iterations"],
+            factorisations=counts["factorisations"],
+            wall_time_s=wall_s,
+            simulated_time_s=state.t,
+            integrator=sc.name,
+            alpha_m=sc.alpha_m,
+            alpha_f=sc.alpha_f,
+            beta=sc.beta,
+            gamma=sc.gamma,
+            dt=st.dt,
+            dt_min=st.dt_min,
+            newton_tolerance=nw.tolerance,
+            newton_max_iterations=nw.max_iterations,
+            output_interval=self.output_interval,
+        )
+
+
+def _initial(
+    system: System, q0: FloatArray | None, v0: FloatArray | None, start_static: bool
+) -> tuple[FloatArray, FloatArray]:
+    """Initial positions and velocities on the free DOFs (relative to the drive)."""
+    if q0 is None:
+        q0 = solve_static(system).q if start_static else np.zeros(system.n_dof)
+    q = np.asarray(q0, dtype=float)[system.free].copy()
+    v = np.zeros(system.free.size) if v0 is None else np.asarray(v0, dtype=float)[system.free]
+    return q, v.copy()
+
+
+def _stepper(
+    system: System, dyn: Dynamics, drive: Drive, settings: TransientSettings
+) -> NewtonStepper:
+    """Newton on the steps, with the characteristic scales of its convergence test: the
+    clearance for lengths, over the shortest element for angles; the static loads, the bow's,
+    or (for a weightless string) the elastic force of a clearance-sized displacement."""
+    mesh = system.mesh
+    clear = float(np.max(system.contact.clearance)) if system.contact.clearance.size else 0.0
+    length_scale = max(clear, 1e-6 * float(mesh.s[-1]))
+    local = system.free % DOF_PER_NODE
+    h_min = float(np.min(mesh.length))
+    scale = np.where(np.isin(local, [UX, UY, UZ]), length_scale, length_scale / h_min)
+    k_diag = float(np.max(np.abs(dyn.K.diagonal()))) if dyn.n_free else 0.0
+    f_ref = max(
+        float(np.max(np.abs(dyn.f_static))),
+        float(np.max(np.abs(system.bow_load))) if system.bow_load.size else 0.0,
+        1e-9 * k_diag * length_scale,
+        1e-12,
+    )
+    return NewtonStepper(settings.scheme, dyn, drive, settings.newton, scale, f_ref)
+
+
+def simulate(
+    model: BHAModel | System,
+    *,
+    duration: float | None = None,
+    scheme: GeneralizedAlpha | None = None,
+    newton: NewtonPolicy | None = None,
+    steps: StepPolicy | None = None,
+    output_interval: float | None = None,
+    q0: FloatArray | None = None,
+    v0: FloatArray | None = None,
+    start_static: bool = True,
+    callback: Callable[[float, float, int], bool | None] | None = None,
+    raise_on_failure: bool = False,
+) -> Solution:
+    """Integrate the equations of motion of a model in time.
+
+    Parameters
+    ----------
+    model : a model or an assembled system
+    duration : simulated time, s (default: from ``model.solver``)
+    scheme, newton, steps, output_interval : override the model's solver settings
+        (output interval in s)
+    q0, v0 : initial DOFs and velocities (relative to the drive), shape (n_dof,); m, rad
+    start_static : start from the static equilibrium (when q0 is None)
+    callback : called as ``callback(t, t_end, steps)`` after each output; returning True
+        stops the run (``Status.INTERRUPTED``)
+    raise_on_failure : raise :class:`SimulationError` instead of returning a failed run
+
+    Returns
+    -------
+    Solution
+        With ``status`` telling how it ended; a failed run keeps what it computed.
+    """
+    system = model if isinstance(model, System) else build_system(model)
+    settings = TransientSettings.of(system.model).overridden(
+        scheme, newton, steps, output_interval, duration
+    )
+    drive = Drive(system.model.operation.rotary_speed, system.model.operation.ramp_time)
+    dyn, wall_start = Dynamics(system), time.perf_counter()
+    state = settings.scheme.init(dyn, *_initial(system, q0, v0, start_static), drive)
+    stepper, recorder = _stepper(system, dyn, drive, settings), Recorder(system, dyn, drive)
+    control = StepController(settings.steps, settings.output_interval, dyn.active.size)
+    output = OutputPolicy(settings.output_interval, settings.duration)
+    counts = dict(steps=0, rejected_steps=0, newton_iterations=0, factorisations=0)
+    status, message = Status.SUCCESS, "completed"
+    recorder.record(state)
+    while not output.finished(state.t):
+        attempt = stepper.attempt(state, control.step(state.t, output.next_time, output.t_end))
+        counts["newton_iterations"] += attempt.iterations
+        counts["factorisations"] += attempt.factorisations
+        if not control.acceptable(attempt, state.contact):
+            counts["rejected_steps"] += 1
+            if control.rejected(attempt.h):
+                status, message = Status.STEP_TOO_SMALL, (
+                    f"Newton did not converge at t = {state.t:.6g} s even with a step of "
+                    f"{attempt.h:.3g} s (below solver.dt_min = {settings.steps.dt_min:g} s); "
+                    f"results up to t = {state.t:.6g} s are kept"
+                )
+                break
+            continue
+        state = stepper.accept(state, attempt)
+        counts["steps"] += 1
+        if (why := divergence(dyn, system.mesh, state.contact, state.t)) is not None:
+            status, message = Status.DIVERGED, why
+            recorder.record(state)
+            break
+        control.accepted()
+        if output.due(state.t):
+            recorder.record(state)
+            if callback is not None and callback(state.t, output.t_end, counts["steps"]):
+                status, message = Status.INTERRUPTED, f"interrupted at t = {state.t:.6g} s"
+                break
+    stats = settings.stats(state, counts, time.perf_counter() - wall_start)
+    sol = recorder.solution(status, message, stats)
+    if raise_on_failure and status is not Status.SUCCESS:
+        raise SimulationError(message, sol)
+    return sol

@@ -1,0 +1,109 @@
+"""Newton's method on one implicit step, with the consistent tangent.
+
+Iterates on the end-of-step positions from the scheme's predictor until both the scaled
+increment and the residual fall below the tolerance (:class:`NewtonPolicy`). A singular
+matrix or a non-finite increment ends the attempt unconverged; the step controller decides
+what follows.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bhadyn.physics import ContactForces
+from bhadyn.solve.transient.drive import Drive
+from bhadyn.solve.transient.dynamics import Dynamics
+from bhadyn.solve.transient.linear import BandedSolver, LinearSolveError
+from bhadyn.solve.transient.scheme import GeneralizedAlpha, State
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["Attempt", "NewtonPolicy", "NewtonStepper"]
+
+
+@dataclass(frozen=True)
+class NewtonPolicy:
+    """Newton stops when the scaled increment and the residual fall below ``tolerance``."""
+
+    tolerance: float = 1e-6
+    max_iterations: int = 12
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One try at a step of ``h`` s: the end positions ``q``, whether Newton converged, the
+    contact forces of the last iterate, and the work done."""
+
+    h: float
+    q: FloatArray
+    converged: bool
+    contact: ContactForces | None
+    iterations: int
+    factorisations: int
+
+
+class NewtonStepper:
+    """Solves the steps of a scheme on a system: predictor, Newton iterations, corrector.
+
+    ``scale`` (per free DOF, m or rad) and ``force_scale`` (N) set the convergence test.
+    """
+
+    def __init__(
+        self,
+        scheme: GeneralizedAlpha,
+        dyn: Dynamics,
+        drive: Drive,
+        policy: NewtonPolicy,
+        scale: FloatArray,
+        force_scale: float,
+    ):
+        self.scheme = scheme
+        self.dyn = dyn
+        self.drive = drive
+        self.policy = policy
+        self.scale = scale
+        self.force_scale = force_scale
+        self.linear = BandedSolver(scheme, dyn)
+
+    def attempt(self, state: State, h: float) -> Attempt:
+        """Newton iterations for a step of ``h`` s from ``state``."""
+        scheme, dyn, drive, tol = self.scheme, self.dyn, self.drive, self.policy.tolerance
+        t1 = state.t + h
+        rate1 = drive.rate(t1)
+        ab0 = self.linear.constant(h, rate1)
+        qn = scheme.predict(state, h)
+        converged = False
+        res = None
+        iterations = factorisations = 0
+        for _ in range(self.policy.max_iterations):
+            iterations += 1
+            an, vn = scheme.kinematics(state, qn, h)
+            f1, dq, dv, da, res = dyn.loads(qn, vn, an, t1, drive, tangent=True)
+            r = scheme.residual(dyn, state, qn, an, vn, f1, rate1)
+            assert dq is not None and dv is not None
+            ab = ab0.copy()
+            dyn.add_blocks(ab, scheme.block_tangent(h, dq, dv, da))
+            try:
+                dx = -self.linear.solve(ab, r)
+            except LinearSolveError:
+                break
+            factorisations += 1
+            if not np.all(np.isfinite(dx)):
+                break
+            qn = qn + dx
+            if (
+                np.max(np.abs(dx) / self.scale) < tol
+                and np.max(np.abs(r)) < 1e3 * tol * self.force_scale
+            ):
+                converged = True
+                break
+        if converged and not np.all(np.isfinite(qn)):
+            converged = False
+        return Attempt(h, qn, converged, res, iterations, factorisations)
+
+    def accept(self, state: State, attempt: Attempt) -> State:
+        """The state at the end of an accepted step."""
+        return self.scheme.correct(self.dyn, state, attempt.q, attempt.h, self.drive)
