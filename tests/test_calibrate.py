@@ -8,9 +8,9 @@ import json
 import pytest
 
 from bhadyn import load_model, simulate
-from bhadyn.analysis.summary import summarize
-from bhadyn.model.config import raw_model
-from bhadyn.studies.calibrate import CalibrationError, calibrate, load_target, parse_fit
+from bhadyn.analysis import summarize
+from bhadyn.model import raw_model
+from bhadyn.studies import CalibrationError, calibrate, load_target, parse_fit
 
 #: A coarse, short rig with one bow over the bit span: runs in about a second.
 FAST = {

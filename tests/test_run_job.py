@@ -10,7 +10,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import bhadyn
-from bhadyn.studies.job import run_job
+from bhadyn.studies import run_job
 
 COARSE = {
     "numerics.elements": 40,

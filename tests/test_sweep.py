@@ -1,6 +1,5 @@
-"""Parameter studies (bhadyn.studies.sweep, ``bhadyn study``): definitions, case ids, resume, the
-three
-executors (in-process, process pool, Dask on loopback) giving identical summaries, the
+"""Parameter studies (bhadyn.studies, ``bhadyn study``): definitions, case ids, resume, the
+three executors (in-process, process pool, Dask on loopback) giving identical summaries, the
 summary table and the CLI short form.
 
 The cases are tiny (12 elements, 1.5 revolutions, dt 4 ms): about a second each, so the whole
@@ -10,6 +9,7 @@ module stays well under a minute. Their physics is not checked here, only the bo
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import math
 import sys
@@ -19,10 +19,10 @@ from typing import Any
 import pytest
 from typer.testing import CliRunner
 
-import bhadyn.studies.sweep as sweep
+import bhadyn.studies.executors as executors
 from bhadyn.cli.app import app
-from bhadyn.model.config import ModelError, dump_toml, load_model
-from bhadyn.studies.sweep import (
+from bhadyn.model import ModelError, dump_toml, load_model
+from bhadyn.studies import (
     CASE_FILE,
     SHORT_OVERRIDES,
     Study,
@@ -30,6 +30,7 @@ from bhadyn.studies.sweep import (
     load_study,
     model_digest,
     plan_cases,
+    position_reference_rows,
     run_studies,
     run_study,
     study_from_dict,
@@ -67,11 +68,12 @@ def _csv(directory: Path) -> list[dict[str, str]]:
 
 
 class Counter:
-    """Wraps bhadyn.studies.sweep.run_job to count the runs of the in-process executor."""
+    """Wraps the run_job of bhadyn.studies.executors to count the runs of the in-process
+    executor."""
 
     def __init__(self, monkeypatch: pytest.MonkeyPatch, fail: str | None = None):
         self.calls: list[str] = []
-        real = sweep.run_job
+        real = executors.run_job
 
         def counting(model: Any, out_dir: Any, **kw: Any) -> dict[str, Any]:
             self.calls.append(Path(out_dir).name)
@@ -79,7 +81,7 @@ class Counter:
                 raise RuntimeError("boom")
             return real(model, out_dir, **kw)
 
-        monkeypatch.setattr(sweep, "run_job", counting)
+        monkeypatch.setattr(executors, "run_job", counting)
 
 
 @pytest.fixture(scope="module")
@@ -92,7 +94,7 @@ def serial_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Any]:
 # ----- definitions -----------------------------------------------------------------------
 
 
-def test_builtin_studies_are_those_of_spec_section_7() -> None:
+def test_builtin_studies_are_the_reference_studies() -> None:
     studies = {s.name: s for s in load_study("all")}
     assert list(studies) == ["positions", "rpm", "wob", "friction"]
     # docs/model.md, reference studies, typed by hand.
@@ -210,10 +212,7 @@ def test_outputs_of_a_study(serial_run: tuple[Path, Any]) -> None:
     assert info["model_sha256"] == res.cases[1].case.digest
     # run_job's model.toml, written by the worker from the TOML it was sent, hashes the same.
     model_toml = (out / "cases" / "rpm-300" / "model.toml").read_text()
-    assert (
-        model_digest(res.cases[1].case.model)
-        == sweep.hashlib.sha256(model_toml.encode()).hexdigest()
-    )
+    assert model_digest(res.cases[1].case.model) == hashlib.sha256(model_toml.encode()).hexdigest()
 
 
 def test_summary_csv_columns_and_rows(serial_run: tuple[Path, Any]) -> None:
@@ -379,7 +378,7 @@ def test_unreachable_scheduler_fails_before_touching_dir(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     pytest.importorskip("dask.distributed")
-    monkeypatch.setattr(sweep, "DASK_CONNECT_TIMEOUT", 1)
+    monkeypatch.setattr(executors, "DASK_CONNECT_TIMEOUT", 1)
     with pytest.raises(StudyError, match="cannot reach the Dask scheduler"):
         run_study(GRID, tmp_path / "never", scheduler="tcp://127.0.0.1:1")
     assert not (tmp_path / "never").exists()
@@ -393,7 +392,7 @@ def test_position_reference_rows_pair_by_position() -> None:
         {"s_m": 1.0, "x_range_mm": 0.7, "y_range_mm": 0.2, "state": "circular arc swing"},
         {"s_m": 0.05, "x_range_mm": 0.1, "y_range_mm": 0.1, "state": "irregular"},
     ]
-    ref = {r["s_m"]: r for r in sweep.position_reference_rows(rows)}
+    ref = {r["s_m"]: r for r in position_reference_rows(rows)}
     # docs/model.md, reference studies table, by hand.
     assert {s: (r["x_ref_mm"], r["y_ref_mm"], r["state_ref"]) for s, r in ref.items()} == {
         1.0: (0.70, 0.20, "circular arc swing"),

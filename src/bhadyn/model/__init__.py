@@ -65,6 +65,7 @@ from bhadyn.model.reference import (
     STUDY_ROTARY_SPEED_RATIO,
     TARGET_DIR,
     ReferencePoint,
+    reference_for,
     reference_table,
 )
 from bhadyn.model.sections import (
@@ -131,6 +132,7 @@ __all__ = [
     "nearest_node",
     "parse_override",
     "raw_model",
+    "reference_for",
     "reference_table",
     "to_si",
     "tube_area",

@@ -8,30 +8,23 @@
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from bhadyn.analysis import summarize
+from bhadyn.io import save_result
+from bhadyn.jsonable import json_ready
 from bhadyn.model import BHAModel, dump_toml
+from bhadyn.plot import plot_timeseries, plot_trajectories
+from bhadyn.solve import simulate
 
-__all__ = ["run_job", "SUMMARY", "RESULT"]
+__all__ = ["RESULT", "SUMMARY", "run_job"]
 
+#: The run's summary (:func:`bhadyn.analysis.summarize`, as plain JSON) in a run folder.
 SUMMARY = "summary.json"
+#: The run's result (NetCDF, :func:`bhadyn.io.save_result`) in a run folder.
 RESULT = "result.nc"
-
-
-def json_safe(obj: Any) -> Any:
-    """Plain JSON values: NaN and infinities become None, NumPy scalars Python numbers."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    if hasattr(obj, "item") and callable(obj.item):
-        return json_safe(obj.item())
-    return obj
 
 
 def run_job(
@@ -43,32 +36,27 @@ def run_job(
     figures: bool = True,
     result: bool = True,
 ) -> dict[str, Any]:
-    """Simulate ``model`` and write the run's files into ``out_dir``; return the summary.
+    """Simulate ``model`` and write the run's files into ``out_dir``; return the summary (the
+    contents of ``summary.json``: ranges in mm, everything else SI).
 
     Parameters
     ----------
     model : the model to run
     out_dir : folder for result.nc, summary.json, trajectories.png, timeseries.png
     duration : simulated time, s (default: from ``model.solver``)
-    callback : progress callback of :func:`bhadyn.solve.simulate.simulate`
+    callback : progress callback of :func:`bhadyn.solve.simulate`
     figures : also write the two figures
     result : also write result.nc (False: only model.toml and summary.json)
     """
-    from bhadyn.analysis import summarize
-    from bhadyn.io import save_result
-    from bhadyn.solve import simulate
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     sol = simulate(model, duration=duration, callback=callback)
-    summary = json_safe(summarize(sol))
+    summary: dict[str, Any] = json_ready(summarize(sol))
     (out / "model.toml").write_text(dump_toml(model))
     if result:
         save_result(sol, out / RESULT)
     (out / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
     if figures:
-        from bhadyn.plot import plot_timeseries, plot_trajectories
-
         plot_trajectories(sol, summary).savefig(out / "trajectories.png", dpi=130)
         plot_timeseries(sol).savefig(out / "timeseries.png", dpi=110)
     return summary

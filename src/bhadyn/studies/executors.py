@@ -1,0 +1,183 @@
+"""Where the cases of a study run: in this process, in a pool of spawned processes, or on a
+Dask cluster.
+
+Each case travels to its worker as the TOML text of its resolved model; the worker runs
+:func:`bhadyn.studies.job.run_job` into the case folder (looked up here at call time, so that
+tests may replace ``executors.run_job``). A case's failure is a value (``{"error": text}``),
+never a crash of the study. On Dask, the workers send the files back (default) or write
+them straight into the case folder when it is on a shared filesystem.
+"""
+
+from __future__ import annotations
+
+import importlib
+import tempfile
+import tomllib
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TypeAlias
+
+from bhadyn.model import model_from_dict
+from bhadyn.studies.definition import StudyError
+from bhadyn.studies.job import run_job
+
+__all__ = [
+    "DASK_CONNECT_TIMEOUT",
+    "DaskClient",
+    "Done",
+    "Outcome",
+    "Task",
+    "dask_client",
+    "error_text",
+    "execute_dask",
+    "execute_pool",
+    "execute_serial",
+    "run_case_in_dir",
+    "run_case_returning_files",
+]
+
+#: Seconds a Dask client waits for the scheduler before giving up.
+DASK_CONNECT_TIMEOUT = 30
+
+#: A ``dask.distributed.Client``; typed loosely because Dask is optional and its client is
+#: not fully typed.
+DaskClient: TypeAlias = Any
+
+
+def error_text(exc: BaseException) -> str:
+    """A case's failure as text: the exception and the last frames of its traceback."""
+    tb = traceback.format_exception(type(exc), exc, exc.__traceback__)
+    return f"{type(exc).__name__}: {exc}\n{''.join(tb[-3:])}".strip()
+
+
+def run_case_in_dir(model_toml: str, directory: str, light: bool = False) -> dict[str, Any]:
+    """Worker task: run one case into ``directory``; return ``{"summary"}`` or ``{"error"}``.
+
+    ``light`` writes only summary.json and model.toml (no result.nc, no figures): what a
+    calibration needs of a case. Top level and fed with TOML text so that it pickles by
+    reference to any process.
+    """
+    try:
+        model = model_from_dict(tomllib.loads(model_toml))
+        if light:
+            return {"summary": run_job(model, directory, figures=False, result=False)}
+        return {"summary": run_job(model, directory)}
+    except Exception as exc:  # noqa: BLE001 - a case's failure is a value, not a crash
+        return {"error": error_text(exc)}
+
+
+def run_case_returning_files(model_toml: str, light: bool = False) -> dict[str, Any]:
+    """Dask task for a worker that does not share DIR: run in a scratch folder and return the
+    summary and every file's bytes, ``{"summary", "files": {name: bytes}}``."""
+    with tempfile.TemporaryDirectory(prefix="bhadyn-case-") as tmp:
+        out = run_case_in_dir(model_toml, tmp, light)
+        if "error" not in out:
+            out["files"] = {p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir())}
+        return out
+
+
+@dataclass(frozen=True)
+class Task:
+    """One model to run: its group key (the model digest), its TOML text, the folder it runs
+    into, and whether it is a summary-only (``light``) case."""
+
+    key: str
+    model_toml: str
+    directory: Path
+    light: bool = False
+
+
+#: What a worker returns: ``{"summary": ...}`` or ``{"error": text}`` (plus ``"files"`` from
+#: a Dask worker that does not share the folder).
+Outcome = dict[str, Any]
+#: Called in this process with each task and its outcome, as the tasks finish.
+Done = Callable[[Task, Outcome], None]
+
+
+def execute_serial(tasks: Sequence[Task], done: Done) -> None:
+    """Run the tasks one after the other in this process."""
+    for task in tasks:
+        done(task, run_case_in_dir(task.model_toml, str(task.directory), task.light))
+
+
+def execute_pool(tasks: Sequence[Task], workers: int, done: Done) -> None:
+    """Run the tasks in a pool of at most ``workers`` spawned processes."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # "spawn": fresh interpreters, no fork of a parent that may run threads (rich's refresh
+    # thread, a Dask client); costs one import of bhadyn per worker.
+    pool = ProcessPoolExecutor(
+        max_workers=min(workers, len(tasks)), mp_context=multiprocessing.get_context("spawn")
+    )
+    try:
+        futures = {
+            pool.submit(run_case_in_dir, t.model_toml, str(t.directory), t.light): t for t in tasks
+        }
+        for fut in as_completed(futures):
+            try:
+                outcome = fut.result()
+            except Exception as exc:  # noqa: BLE001 - a dead worker fails its case only
+                outcome = {"error": error_text(exc)}
+            done(futures[fut], outcome)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _distributed() -> Any:
+    """The ``dask.distributed`` module: optional, and not fully typed."""
+    try:
+        return importlib.import_module("dask.distributed")
+    except ImportError:
+        raise StudyError("--scheduler needs Dask: pip install 'bhadyn[distributed]'") from None
+
+
+def dask_client(scheduler: str | DaskClient) -> tuple[DaskClient, bool]:
+    """A Dask client for ``scheduler`` (an address ``tcp://HOST:PORT`` or a client), and
+    whether we own it (and must close it); waits :data:`DASK_CONNECT_TIMEOUT` s at most."""
+    distributed = _distributed()
+    if not isinstance(scheduler, str):
+        return scheduler, False
+    try:
+        return distributed.Client(scheduler, timeout=DASK_CONNECT_TIMEOUT), True
+    except (OSError, TimeoutError) as exc:
+        raise StudyError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+
+
+def execute_dask(
+    tasks: Sequence[Task], client: DaskClient, shared_filesystem: bool, done: Done
+) -> None:
+    """Run the tasks on the Dask cluster of ``client``; with ``shared_filesystem`` the workers
+    write into the case folders (resolved to absolute paths), else they send the files back
+    and they are written here."""
+    as_completed = _distributed().as_completed
+    if shared_filesystem:
+        futures = [
+            client.submit(
+                run_case_in_dir, t.model_toml, str(t.directory.resolve()), t.light, pure=False
+            )
+            for t in tasks
+        ]
+    else:
+        futures = [
+            client.submit(run_case_returning_files, t.model_toml, t.light, pure=False)
+            for t in tasks
+        ]
+    by_future = dict(zip(futures, tasks, strict=True))
+    try:
+        for fut in as_completed(futures):
+            task = by_future[fut]
+            try:
+                outcome = fut.result()
+            except Exception as exc:  # noqa: BLE001 - a lost worker fails its case only
+                outcome = {"error": error_text(exc)}
+            for name, blob in outcome.pop("files", {}).items():
+                (task.directory / name).write_bytes(blob)
+            done(task, outcome)
+    except BaseException:
+        client.cancel(futures)
+        raise
