@@ -102,33 +102,45 @@ def test_imports_only_go_down_the_layers(name: str) -> None:
     assert not up, f"{name} (layer {LAYERS[own] or 'base'}) imports from above: {up}"
 
 
-def test_no_import_cycle() -> None:
+def _find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """A cycle of ``graph`` as a list of nodes (first repeated at the end), or None."""
     state: dict[str, int] = {}
     stack: list[str] = []
 
-    def walk(node: str) -> None:
+    def walk(node: str) -> list[str] | None:
         state[node] = 1
         stack.append(node)
-        for nxt in sorted(GRAPH[node]):
+        for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == 1:
-                cycle = stack[stack.index(nxt) :] + [nxt]
-                pytest.fail("import cycle: " + " -> ".join(cycle))
-            if nxt not in state:
-                walk(nxt)
+                return stack[stack.index(nxt) :] + [nxt]
+            if nxt not in state and (found := walk(nxt)) is not None:
+                return found
         stack.pop()
         state[node] = 2
+        return None
 
-    for name in sorted(GRAPH):
-        if name not in state:
-            walk(name)
+    for name in sorted(graph):
+        if name not in state and (found := walk(name)) is not None:
+            return found
+    return None
 
 
-def test_checker_sees_a_cycle_and_an_upward_import() -> None:
-    """The rules above must be able to fail: a fake graph with a cycle and an upward edge."""
-    assert _layer("bhadyn.cli") > _layer("bhadyn.model.mesh") > _layer("bhadyn.errors")
-    assert "bhadyn.model" in GRAPH["bhadyn.fe.assembly"] or any(
-        m.startswith("bhadyn.model") for m in GRAPH["bhadyn.fe.assembly"]
-    )
+def test_no_import_cycle() -> None:
+    cycle = _find_cycle(GRAPH)
+    assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
+
+
+def test_the_checks_can_fail() -> None:
+    """The rules must be able to fail: a cycle in a fake graph, the order of the layers, and
+    a function-level import of a real module seen by the parser."""
+    assert _find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert _find_cycle({"a": {"b"}, "b": set()}) is None
+    order = ["bhadyn.errors", "bhadyn.model.mesh", "bhadyn.solve.transient.engine",
+    "bhadyn.cli.app"]
+    assert [_layer(m) for m in order] == sorted(_layer(m) for m in order)
+    assert len({_layer(m) for m in order}) == len(order)
+    # bhadyn/__init__.py imports the rooms below it: the graph must see those edges
+    assert "bhadyn.solve" in GRAPH["bhadyn"] and "bhadyn.model" in GRAPH["bhadyn"]
 
 
 def test_simulate_is_under_60_lines() -> None:

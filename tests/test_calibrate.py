@@ -17,7 +17,7 @@ FAST = {
     "numerics.elements": 20,
     "numerics.measuring_positions": [0.1, 0.3],
     "solver.revolutions": 3,
-    "solver.transient_revolutions": 1,
+    "window.transient_revolutions": 1,
     "operation.ramp_time": 0.2,
     "solver.dt": 0.002,
     "solver.output_interval": 0.004,

@@ -24,9 +24,9 @@ from bhadyn.analysis.classify import (
     MotionState,
     Thresholds,
     classify,
-    classify_trajectory,
 )
 from bhadyn.analysis.metrics import trajectory_metrics
+from bhadyn.analysis.verdict import classify_trajectory
 
 C = 1.5e-3  # clearance of the laboratory rig, (8 mm - 5 mm) / 2, m
 RPM = 100.0

@@ -1,10 +1,13 @@
-"""Command line (bhadyn.cli.app): check, static and modes; JSON keys, figures, exit codes."""
+"""Command line (bhadyn.cli.app): check, static, modes, classify and scale; JSON keys, figures,
+exit codes."""
 
 from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
+import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 from typer.testing import CliRunner
@@ -118,7 +121,7 @@ def test_check_json(runner):
 
 
 def test_check_text_and_model_file(runner, tmp_path):
-    from bhadyn.model.config import default_model, dump_toml
+    from bhadyn.model import default_model, dump_toml
 
     path = tmp_path / "rig.toml"
     path.write_text(dump_toml(default_model()))
@@ -169,3 +172,99 @@ def test_solver_failure_exits_1(runner):
 def test_static_at_the_largest_study_wob(runner):
     res = runner.invoke(app, ["static", "--set", "operation.wob=0.69", "--json"])
     assert res.exit_code == 0, res.output
+
+
+#: A short run (30 elements, 300 r/min, 0.8 s): a steady window of 2 revolutions after 0.4 s.
+SHORT_RUN = [
+    "numerics.elements=30",
+    "operation.rpm=300",
+    "operation.ramp_time=0.2",
+    "window.transient_revolutions=1",
+    "solver.dt=0.002",
+    "solver.output_interval=0.004",
+]
+
+
+@pytest.fixture(scope="module")
+def short_run(runner, tmp_path_factory) -> tuple[Path, dict]:
+    out = tmp_path_factory.mktemp("short-run")
+    sets = [a for s in SHORT_RUN for a in ("--set", s)]
+    summary = run_json(runner, "run", *sets, "--duration", "0.8", "--out", str(out), "--json")
+    return out / "result.nc", summary
+
+
+@pytest.fixture
+def orbit_csv(tmp_path) -> Path:
+    """A clockwise (forward) orbit on the wall at the rotary frequency, 100 r/min, in mm."""
+    c, rpm = 1.5e-3, 100.0
+    t = np.arange(0.0, 6.0, 1e-3)
+    w = 2 * np.pi * rpm / 60
+    path = tmp_path / "orbit.csv"
+    rows = np.column_stack([t, 1e3 * c * np.cos(w * t), -1e3 * c * np.sin(w * t)])
+    np.savetxt(path, rows, delimiter=",", header="t_s,x_mm,y_mm", comments="")
+    return path
+
+
+def test_classify_csv_json_and_text(runner, orbit_csv):
+    args = ["classify", str(orbit_csv), "--clearance", "0.0015", "--rpm", "100"]
+    (res,) = run_json(runner, *args, "--json")["results"]
+    assert res["s_m"] is None and res["state"] == "forward whirl"
+    assert res["reasons"] and all(isinstance(r, str) for r in res["reasons"])
+    assert res["measures"]["whirl_direction"] == "forward"
+    assert_allclose(res["measures"]["x_range_mm"], 3.0, rtol=1e-3)
+    text = runner.invoke(app, args)
+    assert text.exit_code == 0, text.output
+    assert f"{orbit_csv}: forward whirl" in " ".join(text.stdout.split())
+
+
+@pytest.mark.parametrize(
+    ("extra", "fragment"),
+    [
+        (["--clearance", "0.0015"], "a CSV needs --clearance (m) and --rpm (r/min)"),
+        (["--clearance", "0.0015", "--rpm", "100", "--transient", "10"], "only 0 samples"),
+    ],
+)
+def test_classify_csv_bad_input_exits_2(runner, orbit_csv, extra, fragment):
+    res = runner.invoke(app, ["classify", str(orbit_csv), *extra])
+    assert res.exit_code == 2 and res.stdout == ""
+    assert fragment in " ".join(res.stderr.split())
+
+
+def test_classify_missing_file_exits_2(runner, tmp_path):
+    res = runner.invoke(app, ["classify", str(tmp_path / "nope.nc")])
+    assert res.exit_code == 2
+    assert "file not found" in " ".join(res.stderr.split())
+
+
+def test_classify_result_agrees_with_the_run_summary(runner, short_run):
+    result, summary = short_run
+    out = run_json(runner, "classify", str(result), "--json")["results"]
+    # The same steady window as summary.json: the same positions, states and measures.
+    assert [r["s_m"] for r in out] == [p["s_m"] for p in summary["positions"]]
+    for r, p in zip(out, summary["positions"], strict=True):
+        assert r["state"] == p["state"]
+        assert r["measures"] == p["measures"]
+    (one,) = run_json(runner, "classify", str(result), "--position", "1.0", "--json")["results"]
+    assert one == out[-1]
+    text = runner.invoke(app, ["classify", str(result), "--position", "1.0"])
+    assert text.exit_code == 0, text.output
+    assert f"1 m from the bit: {one['state']}" in text.stdout
+
+
+@pytest.mark.parametrize(
+    ("extra", "fragment"),
+    [
+        (["--position", "5"], "--position 5.0 m is outside the string (0 to 2 m)"),
+        (["--transient", "0.79"], "the steady window starts at 0.79 s; the run ends at 0.8 s"),
+    ],
+)
+def test_classify_result_bad_input_exits_2(runner, short_run, extra, fragment):
+    res = runner.invoke(app, ["classify", str(short_run[0]), *extra, "--json"])
+    assert res.exit_code == 2 and res.stdout == ""
+    assert fragment in " ".join(res.stderr.split())
+
+
+def test_scale_defaults_to_the_built_in_field_prototype(runner):
+    default = run_json(runner, "scale", "--json")
+    assert default == run_json(runner, "scale", "--field", "field-prototype", "--json")
+    assert default["lab"]["name"] == "li2020-model"

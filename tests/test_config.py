@@ -23,6 +23,7 @@ from bhadyn.model import (
     dump_toml,
     load_model,
     parse_override,
+    raw_model,
     to_si,
 )
 from conftest import (
@@ -379,3 +380,24 @@ def test_unparseable_unit_message_says_what_is_allowed():
     with pytest.raises(ModelError) as info:
         load_model(None, {"bha.sections.1.length": "abc mm"})
     assert "convertible to m" in str(info.value)
+
+
+def test_analysis_window_has_its_own_section_and_accepts_its_old_place() -> None:
+    """The steady window is analysis, not solver policy: ``window.transient_revolutions``.
+    The old path ``solver.transient_revolutions`` (older model files, overrides) still works
+    and wins over the new one given beside it; a resolved model writes only the new one."""
+    m = load_model(None, ["window.transient_revolutions=3"])
+    assert m.window.transient_revolutions == 3.0
+    assert not hasattr(m.solver, "transient_revolutions")
+    old = load_model(None, ["solver.transient_revolutions=2"])
+    assert old.window.transient_revolutions == 2.0
+    both = load_model(
+        {"solver": {"transient_revolutions": 1.5}, "window": {"transient_revolutions": 4.0}}
+        | {k: v for k, v in raw_model(None).items() if k not in ("solver", "window")}
+    )
+    assert both.window.transient_revolutions == 1.5
+    text = dump_toml(old)
+    assert "[window]\ntransient_revolutions = 2.0" in text
+    assert "transient_revolutions" not in text.split("[solver]")[1].split("[window]")[0]
+    with pytest.raises(ModelError, match="window.transient_revolutions"):
+        load_model(None, ["solver.transient_revolutions=-1"])

@@ -1,5 +1,5 @@
 """Tests of bhadyn.analysis.metrics: analytic trajectories with known ranges, means, spectra and
-shapes.
+shapes; and of the CSV reader of measured trajectories, bhadyn.io.read_trajectory_csv.
 
 Conventions as in the module: seen from the surface, x right, y up, the string turning
 clockwise; a clockwise orbit z = c exp(-i w t) is forward whirl.
@@ -15,7 +15,8 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.special import j0
 
-from bhadyn.analysis.metrics import TrajectoryMetrics, read_trajectory_csv, trajectory_metrics
+from bhadyn.analysis.metrics import TrajectoryMetrics, trajectory_metrics
+from bhadyn.io import read_trajectory_csv
 
 C = 1.5e-3  # clearance of the laboratory rig, (8 mm - 5 mm) / 2, m
 RPM = 100.0

@@ -15,7 +15,7 @@ from bhadyn.studies import run_job
 COARSE = {
     "numerics.elements": 40,
     "solver.revolutions": 5,
-    "solver.transient_revolutions": 2,
+    "window.transient_revolutions": 2,
     "solver.dt": 0.002,
     "solver.output_interval": 0.004,
 }

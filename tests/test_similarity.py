@@ -16,7 +16,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from bhadyn.model.config import load_model
+from bhadyn.model import load_model
 from bhadyn.studies.similarity import (
     STUDY_ROTARY_SPEED_RATIO,
     dimensionless_groups,

@@ -40,7 +40,7 @@ from bhadyn.studies import (
 TINY: dict[str, Any] = {
     "numerics.elements": 12,
     "solver.revolutions": 1.5,
-    "solver.transient_revolutions": 0.5,
+    "window.transient_revolutions": 0.5,
     "operation.ramp_time": 0.1,
     "solver.dt": 0.004,
     "solver.output_interval": 0.008,

@@ -29,20 +29,22 @@ from bhadyn.analysis.summary import (
     transient_time,
 )
 from bhadyn.cli.app import app
-from bhadyn.plot.figures import plot_timeseries, plot_trajectories
-from bhadyn.studies.job import run_job
-from bhadyn.studies.sweep import (
-    CSV_METRICS,
-    Case,
-    CaseResult,
-    Study,
-    _rows,
-    _write_csv,
-    model_digest,
+from bhadyn.plot import (
     plot_study_ranges,
     plot_study_trajectories,
-    position_reference_rows,
+    plot_timeseries,
+    plot_trajectories,
 )
+from bhadyn.studies.definition import Study
+from bhadyn.studies.job import run_job
+from bhadyn.studies.plan import Case, model_digest
+from bhadyn.studies.report import (
+    CSV_METRICS,
+    position_reference_rows,
+    summary_rows,
+    write_summary_csv,
+)
+from bhadyn.studies.results import CaseResult
 
 RPM = 300.0
 RAMP = 0.2
@@ -52,7 +54,7 @@ SHORT: dict[str, Any] = {
     "numerics.elements": 30,
     "operation.rpm": RPM,
     "operation.ramp_time": RAMP,
-    "solver.transient_revolutions": TRANSIENT_REVS,
+    "window.transient_revolutions": TRANSIENT_REVS,
     "solver.duration": DURATION,
     "solver.dt": 0.002,
     "solver.output_interval": 0.004,
@@ -75,7 +77,7 @@ def sol(job: tuple[Path, Any, dict[str, Any]]) -> Any:
 
 def _with_transient(sol: Any, revolutions: float) -> Any:
     """The same solution, read with a model that discards ``revolutions`` revolutions."""
-    model = bhadyn.load_model(sol.model, {"solver.transient_revolutions": revolutions})
+    model = bhadyn.load_model(sol.model, {"window.transient_revolutions": revolutions})
     return dataclasses.replace(sol, model=model)
 
 
@@ -117,7 +119,7 @@ def test_steady_start_is_ramp_plus_transient_revolutions() -> None:
             {
                 "operation.rpm": rpm,
                 "operation.ramp_time": ramp,
-                "solver.transient_revolutions": n,
+                "window.transient_revolutions": n,
             },
         )
         assert steady_start(model) == pytest.approx(ramp + n * 60.0 / rpm, rel=1e-12)
@@ -152,7 +154,7 @@ def test_too_short_steady_window_warns_and_does_not_shrink(
     assert steady["start_s"] == pytest.approx(RAMP + revolutions * 60.0 / RPM)  # not shrunk
     assert steady["end_s"] == pytest.approx(DURATION)
     assert steady["measured"] is False
-    assert why in steady["note"] and "solver.transient_revolutions" in steady["note"]
+    assert why in steady["note"] and "window.transient_revolutions" in steady["note"]
     assert summary["transient_discarded_s"] == steady["start_s"]
     for p in summary["positions"]:
         assert all(p[key] is None for key in POSITION_METRICS)
@@ -181,7 +183,7 @@ def test_cli_run_refuses_a_run_too_short_for_its_window(tmp_path: Path) -> None:
     res = runner.invoke(app, ["run", *sets, "--duration", "0.5", "--out", str(tmp_path / "o")])
     assert res.exit_code == 2, res.output
     text = " ".join((res.stderr or res.output).split())
-    for needle in ("--duration ≥ 0.6 s", "solver.transient_revolutions", "--revolutions ≥ 2"):
+    for needle in ("--duration ≥ 0.6 s", "window.transient_revolutions", "--revolutions ≥ 2"):
         assert needle in text, text
     assert not (tmp_path / "o" / "result.nc").exists()
     res = runner.invoke(app, ["run", *sets, "--revolutions", "1.5", "--out", str(tmp_path / "p")])
@@ -192,7 +194,7 @@ def test_summary_csv_has_both_windows(job: tuple[Path, Any, dict[str, Any]], tmp
     out, model, summary = job
     study = Study(name="w", title="window test")
     case = CaseResult(Case("base", (), model, model_digest(model)), out, summary, "run")
-    rows = _rows(study, [case])
+    rows = summary_rows(study, [case])
     assert len(rows) == len(summary["positions"])
     for row, p in zip(rows, summary["positions"], strict=True):
         assert row["x_range_mm"] == p["x_range_mm"]
@@ -201,7 +203,7 @@ def test_summary_csv_has_both_windows(job: tuple[Path, Any, dict[str, Any]], tmp
         assert row["state_whole"] == p["whole_run"]["state"]
         assert row["steady_start_s"] == summary["window"]["steady"]["start_s"]
         assert row["steady_end_s"] == summary["window"]["steady"]["end_s"]
-    _write_csv(tmp_path / "summary.csv", study, rows)
+    write_summary_csv(tmp_path / "summary.csv", study, rows)
     with (tmp_path / "summary.csv").open() as fh:
         header = next(csv.reader(fh))
     assert header == ["case", "s_m", *CSV_METRICS, "status"]
@@ -223,6 +225,6 @@ def test_csv_row_of_a_summary_without_steady_metrics(
         summary = summarize(_with_transient(sol, 6.0))
     study = Study(name="w", title="window test")
     case = CaseResult(Case("base", (), model, model_digest(model)), out, summary, "run")
-    rows = _rows(study, [case])
+    rows = summary_rows(study, [case])
     assert all(r["x_range_mm"] is None and r["x_range_whole_mm"] > 0 for r in rows)
     plot_study_ranges(study, rows)  # whole-run lines only; does not fail

@@ -1,4 +1,5 @@
-"""Analysis of results: trajectory metrics, motion-state classification, run summaries.
+"""Analysis of results: trajectory metrics, motion-state classification, run summaries and
+the verdict on one trajectory.
 
 Other rooms import this room through this module; its own modules import each other
 directly."""
@@ -11,7 +12,6 @@ from bhadyn.analysis.classify import (
     MotionState,
     Thresholds,
     classify,
-    classify_trajectory,
 )
 from bhadyn.analysis.metrics import (
     TrajectoryMetrics,
@@ -27,6 +27,12 @@ from bhadyn.analysis.summary import (
     transient_time,
     windows,
 )
+from bhadyn.analysis.verdict import (
+    Verdict,
+    classify_trajectory,
+    position_verdict,
+    trajectory_verdict,
+)
 
 __all__ = [
     "Classification",
@@ -35,14 +41,17 @@ __all__ = [
     "POSITION_METRICS",
     "Thresholds",
     "TrajectoryMetrics",
+    "Verdict",
     "classify",
     "classify_trajectory",
     "minimum_duration",
     "position_summary",
+    "position_verdict",
     "steady_start",
     "steady_window_problem",
     "summarize",
     "trajectory_metrics",
+    "trajectory_verdict",
     "transient_time",
     "windows",
 ]

@@ -37,9 +37,7 @@ from dataclasses import asdict, dataclass, field
 from enum import StrEnum
 from typing import Any
 
-from numpy.typing import ArrayLike
-
-from bhadyn.analysis.metrics import TrajectoryMetrics, trajectory_metrics
+from bhadyn.analysis.metrics import TrajectoryMetrics
 
 __all__ = [
     "DEFAULT_THRESHOLDS",
@@ -47,7 +45,6 @@ __all__ = [
     "MotionState",
     "Thresholds",
     "classify",
-    "classify_trajectory",
 ]
 
 
@@ -349,58 +346,3 @@ def classify(
     return Classification(
         MotionState.IRREGULAR, measures, ("no state's criteria all hold", *rejected)
     )
-
-
-def classify_trajectory(
-    t: ArrayLike,
-    x: ArrayLike,
-    y: ArrayLike,
-    *,
-    clearance: float,
-    rpm: float,
-    transient: float = 0.0,
-    contact: ArrayLike | None = None,
-    contact_tol: float = 0.02,
-    thresholds: Thresholds = DEFAULT_THRESHOLDS,
-) -> Classification:
-    """Measure and classify a trajectory in one call.
-
-    Parameters
-    ----------
-    t, x, y
-        Times (s) and centre positions (m), shape (n,); see
-        :func:`bhadyn.analysis.metrics.trajectory_metrics`.
-    clearance
-        Clearance radius (D_hole - OD)/2, m.
-    rpm
-        Rotary speed, revolutions per minute.
-    transient
-        Time discarded from the start of the record, s.
-    contact
-        Optional contact flags, shape (n,).
-    contact_tol
-        Relative tolerance of the geometric contact test.
-    thresholds
-        The criteria's thresholds.
-
-    Returns
-    -------
-    Classification
-        As :func:`classify`.
-
-    Raises
-    ------
-    ValueError
-        On invalid input, as :func:`bhadyn.analysis.metrics.trajectory_metrics`.
-    """
-    metrics = trajectory_metrics(
-        t,
-        x,
-        y,
-        clearance=clearance,
-        rpm=rpm,
-        transient=transient,
-        contact=contact,
-        contact_tol=contact_tol,
-    )
-    return classify(metrics, thresholds=thresholds)

@@ -3,9 +3,9 @@
 Every position is measured over two windows, both stated in ``summary.json["window"]``:
 
 * the **steady window**, from the end of the start-up transient to the end of the run. The
-  transient is the ramp plus ``solver.transient_revolutions`` revolutions (docs/model.md,
+  transient is the ramp plus ``window.transient_revolutions`` revolutions (docs/model.md,
   measurements):
-  ``start_s = operation.ramp_time + solver.transient_revolutions * 60 / operation.rpm``. Its
+  ``start_s = operation.ramp_time + window.transient_revolutions * 60 / operation.rpm``. Its
   metrics are the position's top-level keys (``x_range_mm``, ``state``, ...).
 * the **whole run**, from rest (t = 0, the static equilibrium the run starts from) to the end;
   its metrics are the position's ``whole_run`` table.
@@ -25,12 +25,18 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from bhadyn.analysis.classify import classify
 from bhadyn.analysis.metrics import MIN_SAMPLES, trajectory_metrics
+from bhadyn.model import nearest_node
+
+if TYPE_CHECKING:
+    from bhadyn.model import BHAModel
+    from bhadyn.solve import Solution
 
 __all__ = [
     "MIN_STEADY_REVOLUTIONS",
@@ -64,20 +70,20 @@ POSITION_METRICS = (
 """Keys of one window's metrics at a position (None where the window gives no metrics)."""
 
 
-def steady_start(model: Any) -> float:
+def steady_start(model: BHAModel) -> float:
     """Start of the steady window, s from rest: the ramp plus the transient revolutions.
 
-    ``operation.ramp_time + solver.transient_revolutions * 60 / operation.rpm`` (just the ramp
+    ``operation.ramp_time + window.transient_revolutions * 60 / operation.rpm`` (just the ramp
     when the string does not turn). Never capped by the run's duration.
     """
     rpm = model.operation.rpm
     start = float(model.operation.ramp_time)
     if rpm > 0:
-        start += model.solver.transient_revolutions * 60.0 / rpm
+        start += model.window.transient_revolutions * 60.0 / rpm
     return start
 
 
-def transient_time(sol: Any) -> float:
+def transient_time(sol: Solution) -> float:
     """Time discarded from the start of a run, s: :func:`steady_start` of its model.
 
     Not capped: for a run shorter than this the steady window is empty (see
@@ -85,7 +91,7 @@ def transient_time(sol: Any) -> float:
     return steady_start(sol.model)
 
 
-def minimum_duration(model: Any) -> float:
+def minimum_duration(model: BHAModel) -> float:
     """Shortest run, s, whose steady window holds :data:`MIN_STEADY_REVOLUTIONS` revolution.
 
     ``ramp + (transient_revolutions + 1) * 60 / rpm``; for a string that does not turn, the
@@ -97,16 +103,16 @@ def minimum_duration(model: Any) -> float:
     return steady_start(model) + MIN_STEADY_REVOLUTIONS * 60.0 / rpm
 
 
-def _explain_start(model: Any) -> str:
+def _explain_start(model: BHAModel) -> str:
     rpm = model.operation.rpm
     ramp = f"operation.ramp_time {model.operation.ramp_time:g} s"
     if rpm <= 0:
         return ramp
-    n = model.solver.transient_revolutions
-    return f"{ramp} + solver.transient_revolutions {n:g} × {60.0 / rpm:.4g} s at {rpm:g} r/min"
+    n = model.window.transient_revolutions
+    return f"{ramp} + window.transient_revolutions {n:g} × {60.0 / rpm:.4g} s at {rpm:g} r/min"
 
 
-def steady_window_problem(model: Any, t_end: float, samples: int | None = None) -> str | None:
+def steady_window_problem(model: BHAModel, t_end: float, samples: int | None = None) -> str | None:
     """Why a run ending at ``t_end`` s has no usable steady window, or None if it has one.
 
     Parameters
@@ -142,13 +148,13 @@ def steady_window_problem(model: Any, t_end: float, samples: int | None = None) 
     return None
 
 
-def _samples_from(t: np.ndarray, start: float) -> int:
+def _samples_from(t: NDArray[np.float64], start: float) -> int:
     if t.size == 0:
         return 0
     return int(np.count_nonzero((t - t[0]) >= start))
 
 
-def windows(sol: Any) -> dict[str, Any]:
+def windows(sol: Solution) -> dict[str, Any]:
     """The two windows of a run, as ``summary.json["window"]`` states them.
 
     ``steady``: ``start_s``, ``end_s``, ``duration_s``, ``revolutions``, ``samples``,
@@ -172,7 +178,7 @@ def windows(sol: Any) -> dict[str, Any]:
             "duration_s": span,
             "revolutions": span * rpm / 60.0,
             "samples": samples,
-            "transient_revolutions": float(model.solver.transient_revolutions),
+            "transient_revolutions": float(model.window.transient_revolutions),
             "ramp_time_s": float(model.operation.ramp_time),
             "measured": note is None,
             "note": note,
@@ -192,14 +198,14 @@ def _absent() -> dict[str, Any]:
 
 
 def _measure(
-    t: np.ndarray,
-    x: np.ndarray,
-    y: np.ndarray,
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
     *,
     clearance: float,
     rpm: float,
     transient: float,
-    contact: np.ndarray,
+    contact: NDArray[np.bool_],
 ) -> dict[str, Any]:
     metrics = trajectory_metrics(
         t, x, y, clearance=clearance, rpm=rpm, transient=transient, contact=contact
@@ -223,7 +229,9 @@ def _measure(
     }
 
 
-def position_summary(sol: Any, s: float, window: dict[str, Any] | None = None) -> dict[str, Any]:
+def position_summary(
+    sol: Solution, s: float, window: dict[str, Any] | None = None
+) -> dict[str, Any]:
     """Metrics and motion state of the centre at ``s`` m from the bit, over both windows.
 
     The steady window's metrics are the top-level keys of :data:`POSITION_METRICS`, the whole
@@ -234,7 +242,7 @@ def position_summary(sol: Any, s: float, window: dict[str, Any] | None = None) -
     """
     window = window if window is not None else windows(sol)
     t, x, y = sol.trajectory(s)
-    node = int(np.argmin(np.abs(sol.s - s)))
+    node = nearest_node(sol.s, s)
     clearance = float(sol.clearance[node])
     rpm = max(sol.model.operation.rpm, 1e-9)
     contact = sol.contact_force[:, node] > 0
@@ -243,16 +251,20 @@ def position_summary(sol: Any, s: float, window: dict[str, Any] | None = None) -
     out["whole_run"] = _absent()
     if clearance <= 0 or t.size < MIN_SAMPLES:
         return out
-    kw = {"clearance": clearance, "rpm": rpm, "contact": contact}
     t0 = float(t[0])
-    out["whole_run"] = _measure(t, x, y, transient=0.0, **kw)
+    out["whole_run"] = _measure(
+        t, x, y, clearance=clearance, rpm=rpm, transient=0.0, contact=contact
+    )
     steady = window["steady"]
     if steady["measured"]:
-        out.update(_measure(t, x, y, transient=max(steady["start_s"] - t0, 0.0), **kw))
+        transient = max(steady["start_s"] - t0, 0.0)
+        out.update(
+            _measure(t, x, y, clearance=clearance, rpm=rpm, transient=transient, contact=contact)
+        )
     return out
 
 
-def summarize(sol: Any) -> dict[str, Any]:
+def summarize(sol: Solution) -> dict[str, Any]:
     """``summary.json``: per-position metrics over both windows, the windows, the run's facts.
 
     Warns (:class:`bhadyn.BhadynWarning`) when the steady window is too short to measure; its
@@ -269,7 +281,7 @@ def summarize(sol: Any) -> dict[str, Any]:
             f"{sol.model.name}: {note}. The steady-window metrics are reported as absent "
             "(None), the whole-run ones (from rest, t = 0) are still reported; run longer "
             "(solver.duration, solver.revolutions) or discard less "
-            "(solver.transient_revolutions, operation.ramp_time).",
+            "(window.transient_revolutions, operation.ramp_time).",
             BhadynWarning,
             stacklevel=2,
         )
@@ -292,7 +304,7 @@ def summarize(sol: Any) -> dict[str, Any]:
         "rejected_steps": int(stats.get("rejected_steps", 0)),
         "newton_iterations": int(stats.get("newton_iterations", 0)),
         "newton_iterations_per_step": (
-            stats.get("newton_iterations", 0) / steps if steps else math.nan
+            float(stats.get("newton_iterations", 0)) / steps if steps else math.nan
         ),
         "wall_time_s": float(stats.get("wall_time_s", math.nan)),
         "simulated_time_s": float(stats.get("simulated_time_s", 0.0)),

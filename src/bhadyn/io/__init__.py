@@ -10,9 +10,11 @@ from bhadyn.io.results import (
     save_result,
     to_dataset,
 )
+from bhadyn.io.trajectory_csv import read_trajectory_csv
 
 __all__ = [
     "load_result",
+    "read_trajectory_csv",
     "save_result",
     "to_dataset",
 ]

@@ -1,4 +1,4 @@
-"""Result files: a :class:`~bhadyn.solve.simulate.Solution` as an xarray Dataset / NetCDF file.
+"""Result files: a :class:`~bhadyn.solve.Solution` as an xarray Dataset / NetCDF file.
 
 The file (``result.nc``, written with h5netcdf) holds every node's DOFs at the output times
 (``u``: ux, uy, uz, θx, θy, θz with θz the total section rotation), the velocities, the wall
@@ -11,12 +11,17 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bhadyn.fe import interpolate_lateral
+from bhadyn.model import nearest_node
+from bhadyn.solve import Solution
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 FloatArray = NDArray[np.float64]
 
@@ -26,8 +31,9 @@ DOF_NAMES = ["ux", "uy", "uz", "theta_x", "theta_y", "theta_z"]
 DOF_UNITS = ["m", "m", "m", "rad", "rad", "rad"]
 
 
-def to_dataset(sol: Any) -> Any:
-    """The solution as an ``xarray.Dataset`` with coordinates, units and provenance."""
+def to_dataset(sol: Solution) -> xr.Dataset:
+    """The solution as an ``xarray.Dataset`` with coordinates, units and provenance (SI, CF-style
+    ``units`` attributes)."""
     import xarray as xr
 
     from bhadyn.model import dump_toml
@@ -40,7 +46,7 @@ def to_dataset(sol: Any) -> Any:
         x, y = interpolate_lateral(sol.s, sol.u, float(pos))
         xs.append(x)
         ys.append(y)
-        node = int(np.argmin(np.abs(sol.s - pos)))
+        node = nearest_node(sol.s, float(pos))
         gaps.append(np.hypot(x, y) - sol.clearance[node])
         fcs.append(sol.contact_force[:, node])
     shape = (sol.t.size, meas.size)
@@ -98,27 +104,27 @@ def to_dataset(sol: Any) -> Any:
     return ds
 
 
-def save_result(sol: Any, path: str | Path) -> Path:
-    """Write ``sol`` to NetCDF (h5netcdf engine)."""
+def save_result(sol: Solution, path: str | Path) -> Path:
+    """Write ``sol`` to NetCDF (h5netcdf engine) at ``path``; returns the path written."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     to_dataset(sol).to_netcdf(path, engine="h5netcdf")
     return path
 
 
-def load_result(path: str | Path) -> Any:
-    """Load a ``result.nc`` back into a :class:`~bhadyn.solve.simulate.Solution`."""
+def load_result(path: str | Path) -> Solution:
+    """Load a ``result.nc`` back into a :class:`~bhadyn.solve.Solution` (SI)."""
     import tomllib
 
     import xarray as xr
 
     from bhadyn.model import load_model
-    from bhadyn.solve import Solution, Status
+    from bhadyn.solve import Stats, Status
 
     with xr.open_dataset(Path(path), engine="h5netcdf") as ds:
         ds.load()
         model = load_model(tomllib.loads(ds.attrs["model_toml"]))
-        stats = json.loads(ds.attrs.get("solver_settings", "{}"))
+        stats = Stats.from_mapping(json.loads(ds.attrs.get("solver_settings", "{}")))
         return Solution(
             model=model,
             s=np.asarray(ds["s"].values, dtype=float),

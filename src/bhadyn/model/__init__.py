@@ -17,6 +17,7 @@ from bhadyn.model.config import (
     Operation,
     Solver,
     Wellbore,
+    Window,
 )
 from bhadyn.model.derived import (
     derived_numbers,
@@ -115,6 +116,7 @@ __all__ = [
     "UZ",
     "UnitError",
     "Wellbore",
+    "Window",
     "apply_overrides",
     "bow_chord_offset_max",
     "bow_curvature",

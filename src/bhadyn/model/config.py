@@ -15,7 +15,7 @@ stored fields that could disagree with the inputs.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
@@ -33,7 +33,7 @@ from bhadyn.model.quantities import (
     StiffnessPerLength,
     Time,
 )
-from bhadyn.model.sections import BHA, MATERIALS, Material, Section
+from bhadyn.model.sections import BHA, MATERIALS, Material, Section, buoyed_weight
 
 __all__ = [
     "BHAModel",
@@ -45,6 +45,7 @@ __all__ = [
     "Operation",
     "Solver",
     "Wellbore",
+    "Window",
 ]
 
 
@@ -141,7 +142,20 @@ class Solver(Frozen):
     output_interval: Time = Field(default=2e-3, gt=0, description="s")
     duration: Time | None = Field(default=None, gt=0, description="s")
     revolutions: float | None = Field(default=15.0, gt=0)
-    transient_revolutions: float = Field(default=5.0, ge=0)
+
+
+class Window(Frozen):
+    """The analysis window of a run: what the summary measures, not how the run is solved.
+
+    The steady window starts after the start-up ramp and ``transient_revolutions`` further
+    revolutions; the whole-run window starts at rest (t = 0).
+    """
+
+    transient_revolutions: float = Field(
+        default=5.0,
+        ge=0,
+        description="revolutions after the ramp discarded before the steady window",
+    )
 
 
 class BHAModel(Frozen):
@@ -161,6 +175,21 @@ class BHAModel(Frozen):
     damping: Damping = Damping()
     numerics: Numerics = Numerics()
     solver: Solver = Solver()
+    window: Window = Window()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _window_from_solver(cls, data: Any) -> Any:
+        """Accept the analysis window's old place, ``solver.transient_revolutions`` (older
+        model files and overrides): it moves to ``window``, and wins over a
+        ``window.transient_revolutions`` given beside it."""
+        if isinstance(data, dict) and isinstance(data.get("solver"), dict):
+            solver = dict(data["solver"])
+            if "transient_revolutions" in solver:
+                window = dict(data.get("window") or {})
+                window["transient_revolutions"] = solver.pop("transient_revolutions")
+                data = {**data, "solver": solver, "window": window}
+        return data
 
     @model_validator(mode="after")
     def _check(self) -> BHAModel:
@@ -214,3 +243,12 @@ class BHAModel(Frozen):
         if self.numerics.element_length is not None:
             return max(2, math.ceil(self.length / self.numerics.element_length - 1e-9))
         return DEFAULT_ELEMENTS
+
+    def radial_clearance(self, section: Section) -> float:
+        """Radial clearance (hole diameter − contact diameter) / 2 of ``section``, m."""
+        return (self.wellbore.diameter - section.wall_contact_diameter) / 2.0
+
+    def buoyed_weight(self, section: Section) -> float:
+        """Buoyed weight per length g A (ρ − ρ_f) of ``section`` in the model's fluid, N/m."""
+        rho = self.material(section).density
+        return float(buoyed_weight(section.area, rho, self.fluid.density))

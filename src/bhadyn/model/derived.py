@@ -28,29 +28,31 @@ def derived_numbers(model: BHAModel) -> dict[str, Any]:
     2.0
     """
     mesh = build_mesh(model)
-    le = mesh.length
-    rows = []
+    rows: list[dict[str, Any]] = []
+    total_mass = total_buoyed = 0.0
     for k, sec in enumerate(model.bha.sections):
-        elems = np.flatnonzero(mesh.section == k)
-        e = int(elems[0])
+        e = int(np.flatnonzero(mesh.section == k)[0])
+        mass = float(mesh.mass_per_length[e] * sec.length)
+        buoyed = float(mesh.buoyed_weight[e])
+        total_mass += mass
+        total_buoyed += buoyed * sec.length
         rows.append(
             {
                 "kind": sec.kind,
                 "length_m": sec.length,
-                "mass_kg": float(np.sum(mesh.mass_per_length[elems] * le[elems])),
+                "mass_kg": mass,
                 "mass_per_length_kg_m": float(mesh.mass_per_length[e]),
                 "EI_Nm2": float(mesh.youngs_modulus[e] * mesh.second_moment[e]),
                 "EA_N": float(mesh.youngs_modulus[e] * mesh.area[e]),
                 "GJ_Nm2": float(mesh.shear_modulus[e] * mesh.polar_moment[e]),
-                "radial_clearance_m": (model.wellbore.diameter - sec.wall_contact_diameter) / 2.0,
-                "buoyed_weight_N_m": float(mesh.buoyed_weight[e]),
+                "radial_clearance_m": model.radial_clearance(sec),
+                "buoyed_weight_N_m": buoyed,
             }
         )
-    total_buoyed = float(np.sum(mesh.buoyed_weight * le))
     inclination = model.wellbore.inclination
     return {
         "length_m": model.length,
-        "mass_kg": float(np.sum(mesh.mass_per_length * le)),
+        "mass_kg": total_mass,
         "buoyed_weight_N": total_buoyed,
         "lateral_weight_N": total_buoyed * math.sin(inclination),
         "axial_weight_N": total_buoyed * math.cos(inclination),

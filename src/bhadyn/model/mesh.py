@@ -23,8 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bhadyn.model.config import BHAModel
-from bhadyn.model.quantities import GRAVITY
-from bhadyn.model.sections import tube_area, tube_second_moment
+from bhadyn.model.sections import buoyed_weight, tube_area, tube_second_moment
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -201,6 +200,6 @@ def build_mesh(model: BHAModel) -> Mesh:
         second_moment=second,
         polar_moment=2.0 * second,
         mass_per_length=mass_per_length,
-        buoyed_weight=GRAVITY * area * (rho - model.fluid.density),
+        buoyed_weight=buoyed_weight(area, rho, model.fluid.density),
         node_mass=node_mass,
     )

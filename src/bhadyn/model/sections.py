@@ -13,9 +13,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import Field, model_validator
 
-from bhadyn.model.quantities import Density, Frozen, Length, Pressure
+from bhadyn.model.quantities import GRAVITY, Density, Frozen, Length, Pressure
 
-__all__ = ["BHA", "MATERIALS", "Material", "Section", "tube_area", "tube_second_moment"]
+__all__ = [
+    "BHA",
+    "MATERIALS",
+    "Material",
+    "Section",
+    "buoyed_weight",
+    "tube_area",
+    "tube_second_moment",
+]
 
 
 def tube_area(outer_diameter: ArrayLike, inner_diameter: ArrayLike) -> NDArray[np.float64]:
@@ -27,6 +35,21 @@ def tube_area(outer_diameter: ArrayLike, inner_diameter: ArrayLike) -> NDArray[n
     od, idd = np.asarray(outer_diameter, dtype=float), np.asarray(inner_diameter, dtype=float)
     area: NDArray[np.float64] = math.pi / 4.0 * (od**2 - idd**2)
     return area
+
+
+def buoyed_weight(
+    area: ArrayLike, density: ArrayLike, fluid_density: float
+) -> NDArray[np.float64]:
+    """Buoyed weight per length g A (ρ − ρ_f) of a tube with the same fluid inside and out,
+    N/m, from its area (m²), its density and the fluid's (kg/m³).
+
+    >>> round(float(buoyed_weight(1e-4, 7850.0, 1000.0)), 4)
+    6.7176
+    """
+    w: NDArray[np.float64] = GRAVITY * np.asarray(area, dtype=float) * (
+        np.asarray(density, dtype=float) - fluid_density
+    )
+    return w
 
 
 def tube_second_moment(

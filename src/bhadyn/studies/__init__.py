@@ -43,9 +43,25 @@ from bhadyn.studies.report import (
 )
 from bhadyn.studies.results import CaseResult, StudyEvent, StudyResult
 from bhadyn.studies.runner import run_studies, run_study
+from bhadyn.studies.similarity import (
+    SimilarityReport,
+    dimensionless_groups,
+    model_scales,
+    render_text,
+    scale_case,
+    similarity_report,
+    study_ratios,
+)
 from bhadyn.studies.store import CASE_FILE
 
 __all__ = [
+    "SimilarityReport",
+    "dimensionless_groups",
+    "model_scales",
+    "render_text",
+    "scale_case",
+    "similarity_report",
+    "study_ratios",
     "BUILTIN_STUDIES",
     "CASE_FILE",
     "CSV_METRICS",

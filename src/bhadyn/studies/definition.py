@@ -45,7 +45,7 @@ STUDY_DIR = Path(__file__).parents[1] / "data" / "studies"
 SHORT_OVERRIDES: dict[str, Any] = {
     "numerics.elements": 30,
     "solver.revolutions": 3,
-    "solver.transient_revolutions": 1,
+    "window.transient_revolutions": 1,
     "operation.ramp_time": 0.2,
     "solver.dt": 0.002,
     "solver.output_interval": 0.004,

@@ -1,0 +1,153 @@
+"""``bhadyn check``, ``bhadyn static`` and ``bhadyn modes``: a model, its static equilibrium
+against the wall and its natural modes, printed as tables (SI units) or as JSON."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from bhadyn.cli.common import (
+    JsonOpt,
+    ModelArg,
+    SetOpt,
+    console,
+    fail,
+    load_or_exit,
+    print_json,
+    save_figure,
+)
+from bhadyn.model import derived_numbers, dump_toml
+
+__all__ = ["check", "modes", "static"]
+
+
+def check(model: ModelArg = None, set_: SetOpt = None, as_json: JsonOpt = False) -> None:
+    """Validate a model and print it resolved in SI, with its derived numbers."""
+    m = load_or_exit(model, set_)
+    derived = derived_numbers(m)
+    if as_json:
+        print_json({"model": m.model_dump(mode="json"), "derived": derived})
+        return
+    console.print(f"[bold]model {m.name}[/] — valid; resolved in SI:\n")
+    sys.stdout.write(dump_toml(m) + "\n")
+    table = Table(title="derived numbers (SI)")
+    for col in ("section", "kind", "length m", "mass kg", "EI N·m²", "clearance mm", "w_b N/m"):
+        table.add_column(col, justify="right")
+    for i, row in enumerate(derived["sections"]):
+        table.add_row(
+            str(i),
+            row["kind"],
+            f"{row['length_m']:.4g}",
+            f"{row['mass_kg']:.4g}",
+            f"{row['EI_Nm2']:.4g}",
+            f"{row['radial_clearance_m'] * 1e3:.4g}",
+            f"{row['buoyed_weight_N_m']:.4g}",
+        )
+    console.print(table)
+    console.print(
+        f"total length {derived['length_m']:.4g} m, mass {derived['mass_kg']:.4g} kg, "
+        f"buoyed weight {derived['buoyed_weight_N']:.4g} N "
+        f"(lateral {derived['lateral_weight_N']:.4g} N, axial {derived['axial_weight_N']:.4g} N)"
+    )
+    imp = derived["imperfections"]
+    console.print(
+        f"bows: {len(m.bows)}, largest offset {1e3 * imp['bow_max_offset_m']:.3g} mm from the "
+        f"line through the ends; mass eccentricity up to {1e3 * imp['eccentricity_max_m']:.3g} "
+        f"mm, centrifugal/gravity {imp['centrifugal_to_gravity']:.3g} at the set speed",
+        highlight=False,
+    )
+
+
+def static(
+    model: ModelArg = None,
+    set_: SetOpt = None,
+    as_json: JsonOpt = False,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
+) -> None:
+    """Static equilibrium against the wall: shape, contact intervals, side forces, reactions."""
+    from bhadyn.solve import SolverError, solve_static
+
+    m = load_or_exit(model, set_)
+    try:
+        res = solve_static(m)
+    except SolverError as exc:
+        raise fail(str(exc)) from None
+    if plot is not None:
+        from bhadyn.plot import plot_static
+
+        save_figure(plot_static(res), plot)
+    if as_json:
+        print_json(res.to_dict())
+        return
+    console.print(f"[bold]{m.name}[/]: static equilibrium in {res.iterations} Newton iterations")
+    if res.contact_intervals:
+        ivs = ", ".join(f"{a:.3f}–{b:.3f} m" for a, b in res.contact_intervals)
+        console.print(f"in contact with the wall: {ivs} (from the bit)")
+        console.print(
+            f"first contact {res.touchdown_from_bit:.3f} m from the bit, last "
+            f"{res.touchdown_from_top:.3f} m from the top"
+        )
+    else:
+        console.print("no wall contact")
+    console.print(
+        f"max side force {res.side_force.max():.4g} N at a node, "
+        f"{res.side_force_per_length.max():.4g} N/m"
+    )
+    table = Table(title="support reactions")
+    for col in ("support", "Fx N", "Fy N", "Fz N", "Mx N·m", "My N·m", "Mz N·m"):
+        table.add_column(col, justify="right")
+    for name, r in res.reactions.items():
+        table.add_row(name, *(f"{v:.4g}" for v in r["force_N"] + r["moment_Nm"]))
+    console.print(table)
+    if plot is not None:
+        console.print(f"figure written to {plot}")
+
+
+def modes(
+    model: ModelArg = None,
+    set_: SetOpt = None,
+    no_wall: Annotated[bool, typer.Option("--no-wall", help="Free-standing string.")] = False,
+    rpm: Annotated[
+        list[float] | None, typer.Option("--rpm", help="Rotary speed(s), r/min (repeatable).")
+    ] = None,
+    count: Annotated[int, typer.Option("--count", min=1, help="Modes per speed.")] = 10,
+    as_json: JsonOpt = False,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
+) -> None:
+    """Natural frequencies, mode types, whirl directions and critical speeds."""
+    from bhadyn.solve import SolverError, solve_modes
+
+    m = load_or_exit(model, set_)
+    try:
+        res = solve_modes(m, wall=not no_wall, rpms=rpm, count=count)
+    except SolverError as exc:
+        raise fail(str(exc)) from None
+    if plot is not None:
+        from bhadyn.plot import plot_campbell, plot_modes
+
+        save_figure(plot_modes(res), plot)
+        if len(res.rpms) > 1:
+            save_figure(plot_campbell(res), plot.with_name(plot.stem + "_campbell" + plot.suffix))
+    if as_json:
+        print_json(res.to_dict())
+        return
+    table = Table(title=f"{m.name}: modes ({'without' if no_wall else 'with'} the wall)")
+    for col in ("r/min", "#", "frequency Hz", "type", "whirl", "stable"):
+        table.add_column(col, justify="right")
+    for r in res.rpms:
+        for i, md in enumerate(res.at(r)):
+            table.add_row(
+                f"{r:g}",
+                str(i + 1),
+                f"{md.frequency_hz:.5g}",
+                md.type,
+                md.whirl or "—",
+                "yes" if md.stable else "[red]NO[/]",
+            )
+    console.print(table)
+    crit = ", ".join(f"{c:.4g}" for c in res.critical_speeds_rpm[:12]) or "none in range"
+    console.print(f"critical speeds (1× rotation), r/min: {crit}")

@@ -1,0 +1,130 @@
+"""``bhadyn run``: one transient simulation into a folder, and the table of its ``summary.json``
+(ranges and means in mm, whirl in Hz, per measuring position in m from the bit)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.table import Table
+
+from bhadyn.cli.common import (
+    INPUT_ERROR,
+    JsonOpt,
+    ModelArg,
+    SetOpt,
+    console,
+    err_console,
+    fail,
+    load_or_exit,
+    print_json,
+    progress_bar,
+)
+from bhadyn.model import BHAModel
+
+__all__ = ["run"]
+
+
+def run(
+    model: ModelArg = None,
+    set_: SetOpt = None,
+    duration: Annotated[
+        float | None, typer.Option("--duration", help="Simulated time, s.", min=0.0)
+    ] = None,
+    revolutions: Annotated[
+        float | None, typer.Option("--revolutions", help="Revolutions after the ramp.", min=0.0)
+    ] = None,
+    out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("bhadyn-out"),
+    as_json: JsonOpt = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> None:
+    """Simulate the model in time (default: the laboratory rig's base case) and write
+    result.nc, summary.json, trajectories.png and timeseries.png into --out."""
+    from bhadyn.analysis import minimum_duration, steady_window_problem
+    from bhadyn.solve import duration_of
+    from bhadyn.studies import run_job
+
+    sets = list(set_ or [])
+    if revolutions is not None:
+        sets.append(f"solver.revolutions={revolutions}")
+    m = load_or_exit(model, sets)
+    t_end = duration if duration is not None else duration_of(m)
+    # An error before the run rather than a steady window without metrics after it.
+    problem = steady_window_problem(m, t_end)
+    if problem is not None:
+        more = (
+            f" (or --revolutions ≥ {m.window.transient_revolutions + 1:g})"
+            if m.operation.rpm > 0
+            else ""
+        )
+        raise fail(
+            f"a run of {t_end:.4g} s is too short: {problem}. Ask for --duration ≥ "
+            f"{minimum_duration(m):.4g} s{more}, or discard less with --set "
+            "window.transient_revolutions=N (or a shorter operation.ramp_time).",
+            INPUT_ERROR,
+        )
+    with progress_bar(quiet or as_json) as bar:
+        task = bar.add_task("simulating", total=t_end, sim=f"0/{t_end:.3g} s")
+
+        def progress(t: float, total: float, steps: int) -> None:
+            bar.update(task, completed=t, sim=f"{t:.3g}/{total:.3g} s simulated")
+
+        summary = run_job(m, out, duration=t_end, callback=progress)
+    if as_json:
+        print_json(summary)
+    else:
+        _print_summary(m, summary, out)
+    if summary["status"] != "SUCCESS":
+        err_console.print(f"[bold red]run failed:[/] {summary['message']}")
+        raise typer.Exit(1)
+
+
+def _num(value: Any, fmt: str = ".3f") -> str:
+    return "—" if value is None else format(value, fmt)
+
+
+def _print_summary(m: BHAModel, summary: dict[str, Any], out: Path) -> None:
+    """The per-position table of ``summary``, its windows (s) and the run's statistics."""
+    table = Table(
+        title=f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, "
+        f"μ {m.wellbore.friction:g}"
+    )
+    cols = ("s m", "X mm", "Y mm", "x̄ mm", "ȳ mm", "contact", "whirl", "state")
+    for col in (*cols, "X whole", "Y whole"):
+        table.add_column(col, justify="right")
+    for p in summary["positions"]:
+        whole = p.get("whole_run") or {}
+        w = p.get("whirl") or {}
+        whirl = (
+            f"{w['frequency_hz']:.3g} Hz {w['direction']}"
+            if w.get("frequency_hz") is not None
+            else "—"
+        )
+        table.add_row(
+            f"{p['s_m']:g}",
+            _num(p.get("x_range_mm")),
+            _num(p.get("y_range_mm")),
+            _num(p.get("x_mean_mm")),
+            _num(p.get("y_mean_mm")),
+            _num(p.get("contact_fraction"), ".2f"),
+            whirl,
+            p.get("state") or "—",
+            _num(whole.get("x_range_mm")),
+            _num(whole.get("y_range_mm")),
+        )
+    console.print(table)
+    st = summary["window"]["steady"]
+    console.print(
+        f"steady window t = {st['start_s']:.4g} to {st['end_s']:.4g} s (ramp "
+        f"{st['ramp_time_s']:g} s + {st['transient_revolutions']:g} revolutions discarded); "
+        f"'whole': from rest, t = 0 to {summary['window']['whole_run']['end_s']:.4g} s",
+        highlight=False,
+    )
+    if st.get("note"):
+        err_console.print(f"[bold yellow]warning:[/] {st['note']}", highlight=False)
+    console.print(
+        f"{summary['steps']} steps, {summary['newton_iterations']} Newton iterations, "
+        f"{summary['simulated_time_s']:.3g} s simulated in {summary['wall_time_s']:.3g} s; "
+        f"files in {out}/"
+    )
