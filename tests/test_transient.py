@@ -418,3 +418,55 @@ def test_base_case_time_step_and_mesh_convergence_default_mesh() -> None:
     # the bowed default lifts off the wall near the bit at start-up: a couple of steps are
     # retried at half the step (2 of about 3,500 observed)
     assert stats["rejected_steps"] <= 0.002 * stats["steps"]
+
+
+@pytest.fixture(scope="module")
+def lab():
+    """The straight laboratory rig on 40 elements (fast)."""
+    return load_model("lab-rig", {"numerics.elements": 40})
+
+
+def test_a_stop_request_ends_the_run_at_the_step_it_was_seen(lab) -> None:
+    """``stop`` is asked after every accepted step; the step it stops at is recorded."""
+    calls = {"n": 0}
+
+    def stop() -> bool:
+        calls["n"] += 1
+        return calls["n"] >= 5
+
+    sol = simulate(lab, duration=0.1, steps=StepPolicy(dt=1e-3), output_interval=0.05, stop=stop)
+    assert sol.status is Status.INTERRUPTED
+    assert sol.t[-1] == pytest.approx(5e-3, rel=1e-9)
+    assert sol.stats["steps"] == 5
+
+
+def test_failures_before_and_inside_a_step_keep_what_exists(lab, monkeypatch) -> None:
+    """A failed initial static solve gives a FAILED solution with no output; an arithmetic
+    error inside a step ends the run FAILED with the states before it kept."""
+    import bhadyn.solve.transient.engine as engine
+    from bhadyn.solve import SolverError
+    from bhadyn.solve.transient.dynamics import Dynamics
+
+    def no_static(*args, **kwargs):
+        raise SolverError("no equilibrium")
+
+    with monkeypatch.context() as m:
+        m.setattr(engine, "solve_static", no_static)
+        sol = simulate(lab, duration=0.01)
+    assert sol.status is Status.FAILED and sol.t.size == 0
+    assert "initial static solve failed: no equilibrium" in sol.message
+
+    real = Dynamics.loads
+    count = {"n": 0}
+
+    def flaky(self, *args, **kwargs):
+        count["n"] += 1
+        if count["n"] > 40:
+            raise FloatingPointError("overflow in the contact law")
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(Dynamics, "loads", flaky)
+    sol = simulate(lab, duration=0.1, output_interval=1e-3)
+    assert sol.status is Status.FAILED
+    assert "overflow in the contact law" in sol.message and sol.t.size > 3
+    assert np.all(np.isfinite(sol.u))

@@ -61,12 +61,17 @@ class StepController:
         limit = max(2, self.policy.max_contact_change * self.n_contact_nodes)
         return not (changed > limit and attempt.h > 4 * self.policy.dt_min)
 
-    def rejected(self, h: float) -> bool:
-        """Halve the step after a rejected attempt of ``h`` s; True when it fell below
-        ``dt_min`` (the run cannot go on)."""
+    def rejected(self, h: float, t: float) -> str | None:
+        """Halve the step after a rejected attempt of ``h`` s from ``t`` s; when it fell below
+        ``dt_min`` (the run cannot go on), say so."""
         self.dt = h / 2
         self.good = 0
-        return self.dt < self.policy.dt_min
+        if self.dt >= self.policy.dt_min:
+            return None
+        return (
+            f"Newton did not converge at t = {t:.6g} s even with a step of {h:.3g} s (below "
+            f"solver.dt_min = {self.policy.dt_min:g} s); results up to t = {t:.6g} s are kept"
+        )
 
     def accepted(self) -> None:
         """Count a good step; grow a reduced step after :data:`GROW_AFTER` of them."""

@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 
 from bhadyn.fe import System, build_system
 from bhadyn.model import DOF_PER_NODE, UX, UY, UZ, BHAModel
-from bhadyn.solve.statics import solve_static
+from bhadyn.solve.statics import SolverError, solve_static
 from bhadyn.solve.transient.control import StepController, StepPolicy, divergence
 from bhadyn.solve.transient.drive import Drive
 from bhadyn.solve.transient.dynamics import Dynamics
@@ -45,7 +45,7 @@ from bhadyn.solve.transient.newton import NewtonPolicy, NewtonStepper
 from bhadyn.solve.transient.output import OutputPolicy, Recorder
 from bhadyn.solve.transient.scheme import GeneralizedAlpha, State, integrator
 from bhadyn.solve.transient.solution import SimulationError, Solution, Status
-from bhadyn.solve.transient.stats import Stats
+from bhadyn.solve.transient.stats import Counts, Stats
 
 FloatArray = NDArray[np.float64]
 
@@ -104,14 +104,14 @@ class TransientSettings:
             duration=self.duration if duration is None else duration,
         )
 
-    def stats(self, state: State, counts: dict[str, int], wall_s: float) -> Stats:
+    def stats(self, state: State, counts: Counts, wall_s: float) -> Stats:
         """The run's statistics when it ended in ``state`` after ``wall_s`` s of wall time."""
         sc, st, nw = self.scheme, self.steps, self.newton
         return Stats(
-            steps=counts["steps"],
-            rejected_steps=counts["rejected_steps"],
-            newton_iterations=counts["newton_iterations"],
-            factorisations=counts["factorisations"],
+            steps=counts.steps,
+            rejected_steps=counts.rejected_steps,
+            newton_iterations=counts.newton_iterations,
+            factorisations=counts.factorisations,
             wall_time_s=wall_s,
             simulated_time_s=state.t,
             integrator=sc.name,
@@ -138,10 +138,11 @@ def _initial(
     return q, v.copy()
 
 
-def _stepper(
+def _parts(
     system: System, dyn: Dynamics, drive: Drive, settings: TransientSettings
-) -> NewtonStepper:
-    """Newton on the steps, with the characteristic scales of its convergence test: the
+) -> tuple[NewtonStepper, StepController, OutputPolicy]:
+    """The step's solver, the step controller and the output policy of a run: Newton on the
+    steps, with the characteristic scales of its convergence test: the
     clearance for lengths, over the shortest element for angles; the static loads, the bow's,
     or (for a weightless string) the elastic force of a clearance-sized displacement."""
     mesh = system.mesh
@@ -157,7 +158,18 @@ def _stepper(
         1e-9 * k_diag * length_scale,
         1e-12,
     )
-    return NewtonStepper(settings.scheme, dyn, drive, settings.newton, scale, f_ref)
+    return (
+        NewtonStepper(settings.scheme, dyn, drive, settings.newton, scale, f_ref),
+        StepController(settings.steps, settings.output_interval, dyn.active.size),
+        OutputPolicy(settings.output_interval, settings.duration),
+    )
+
+
+def _finish(sol: Solution, raise_on_failure: bool) -> Solution:
+    """``sol``, or :class:`SimulationError` for a failed run when asked to raise."""
+    if raise_on_failure and sol.status is not Status.SUCCESS:
+        raise SimulationError(sol.message, sol)
+    return sol
 
 
 def simulate(
@@ -172,6 +184,7 @@ def simulate(
     v0: FloatArray | None = None,
     start_static: bool = True,
     callback: Callable[[float, float, int], bool | None] | None = None,
+    stop: Callable[[], bool] | None = None,
     raise_on_failure: bool = False,
 ) -> Solution:
     """Integrate the equations of motion of a model in time.
@@ -186,12 +199,16 @@ def simulate(
     start_static : start from the static equilibrium (when q0 is None)
     callback : called as ``callback(t, t_end, steps)`` after each output; returning True
         stops the run (``Status.INTERRUPTED``)
+    stop : asked after every accepted step; True stops the run there (``Status.INTERRUPTED``)
+        with that step recorded, e.g. on a signal
     raise_on_failure : raise :class:`SimulationError` instead of returning a failed run
 
     Returns
     -------
     Solution
-        With ``status`` telling how it ended; a failed run keeps what it computed.
+        With ``status`` telling how it ended; a failed run keeps what it computed. When the
+        initial static solve fails there is nothing to keep: the solution has no output
+        times and ``Status.FAILED``.
     """
     system = model if isinstance(model, System) else build_system(model)
     settings = TransientSettings.of(system.model).overridden(
@@ -199,41 +216,41 @@ def simulate(
     )
     drive = Drive(system.model.operation.rotary_speed, system.model.operation.ramp_time)
     dyn, wall_start = Dynamics(system), time.perf_counter()
-    state = settings.scheme.init(dyn, *_initial(system, q0, v0, start_static), drive)
-    stepper, recorder = _stepper(system, dyn, drive, settings), Recorder(system, dyn, drive)
-    control = StepController(settings.steps, settings.output_interval, dyn.active.size)
-    output = OutputPolicy(settings.output_interval, settings.duration)
-    counts = dict(steps=0, rejected_steps=0, newton_iterations=0, factorisations=0)
+    recorder = Recorder(system, dyn, drive)
+    try:
+        state = settings.scheme.init(dyn, *_initial(system, q0, v0, start_static), drive)
+    except SolverError as exc:
+        failed = f"the initial static solve failed: {exc}"
+        return _finish(recorder.solution(Status.FAILED, failed, Stats()), raise_on_failure)
+    stepper, control, output = _parts(system, dyn, drive, settings)
+    counts = Counts()
     status, message = Status.SUCCESS, "completed"
     recorder.record(state)
     while not output.finished(state.t):
         attempt = stepper.attempt(state, control.step(state.t, output.next_time, output.t_end))
-        counts["newton_iterations"] += attempt.iterations
-        counts["factorisations"] += attempt.factorisations
+        if attempt.error is not None:
+            status, message = Status.FAILED, attempt.error
+            break
+        counts.attempted(attempt.iterations, attempt.factorisations)
         if not control.acceptable(attempt, state.contact):
-            counts["rejected_steps"] += 1
-            if control.rejected(attempt.h):
-                status, message = Status.STEP_TOO_SMALL, (
-                    f"Newton did not converge at t = {state.t:.6g} s even with a step of "
-                    f"{attempt.h:.3g} s (below solver.dt_min = {settings.steps.dt_min:g} s); "
-                    f"results up to t = {state.t:.6g} s are kept"
-                )
+            counts.rejected_steps += 1
+            if (why := control.rejected(attempt.h, state.t)) is not None:
+                status, message = Status.STEP_TOO_SMALL, why
                 break
             continue
-        state = stepper.accept(state, attempt)
-        counts["steps"] += 1
+        assert attempt.state is not None
+        state = attempt.state
+        counts.steps += 1
         if (why := divergence(dyn, system.mesh, state.contact, state.t)) is not None:
             status, message = Status.DIVERGED, why
             recorder.record(state)
             break
         control.accepted()
-        if output.due(state.t):
+        halt = stop is not None and stop()
+        if output.due(state.t) or halt:
             recorder.record(state)
-            if callback is not None and callback(state.t, output.t_end, counts["steps"]):
+            if halt or (callback is not None and callback(state.t, output.t_end, counts.steps)):
                 status, message = Status.INTERRUPTED, f"interrupted at t = {state.t:.6g} s"
                 break
     stats = settings.stats(state, counts, time.perf_counter() - wall_start)
-    sol = recorder.solution(status, message, stats)
-    if raise_on_failure and status is not Status.SUCCESS:
-        raise SimulationError(message, sol)
-    return sol
+    return _finish(recorder.solution(status, message, stats), raise_on_failure)

@@ -21,7 +21,11 @@ from bhadyn.solve.transient.scheme import GeneralizedAlpha, State
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["Attempt", "NewtonPolicy", "NewtonStepper"]
+__all__ = ["STEP_ERRORS", "Attempt", "NewtonPolicy", "NewtonStepper"]
+
+#: Errors of the numerics inside a step that end the run with ``Status.FAILED`` (what was
+#: computed is kept); anything else is a bug and propagates.
+STEP_ERRORS = (ArithmeticError, ValueError, np.linalg.LinAlgError)
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,10 @@ class Attempt:
     contact: ContactForces | None
     iterations: int
     factorisations: int
+    #: Why the numerics of the step failed (an arithmetic or value error), else None.
+    error: str | None = None
+    #: The state at the end of the step when Newton converged (the corrector's), else None.
+    state: State | None = None
 
 
 class NewtonStepper:
@@ -69,7 +77,16 @@ class NewtonStepper:
         self.linear = BandedSolver(scheme, dyn)
 
     def attempt(self, state: State, h: float) -> Attempt:
-        """Newton iterations for a step of ``h`` s from ``state``."""
+        """Newton iterations for a step of ``h`` s from ``state``, and the corrected end state
+        when they converge; an error of the numerics (:data:`STEP_ERRORS`) comes back as
+        ``Attempt.error``."""
+        try:
+            return self._iterate(state, h)
+        except STEP_ERRORS as exc:
+            why = f"the step from t = {state.t:.6g} s failed: {exc!r}"
+            return Attempt(h, state.q, False, None, 0, 0, error=why)
+
+    def _iterate(self, state: State, h: float) -> Attempt:
         scheme, dyn, drive, tol = self.scheme, self.dyn, self.drive, self.policy.tolerance
         t1 = state.t + h
         rate1 = drive.rate(t1)
@@ -102,8 +119,5 @@ class NewtonStepper:
                 break
         if converged and not np.all(np.isfinite(qn)):
             converged = False
-        return Attempt(h, qn, converged, res, iterations, factorisations)
-
-    def accept(self, state: State, attempt: Attempt) -> State:
-        """The state at the end of an accepted step."""
-        return self.scheme.correct(self.dyn, state, attempt.q, attempt.h, self.drive)
+        end = scheme.correct(dyn, state, qn, h, drive) if converged else None
+        return Attempt(h, qn, converged, res, iterations, factorisations, state=end)

@@ -24,6 +24,7 @@ class Status(enum.Enum):
     STEP_TOO_SMALL = "time step fell below solver.dt_min"
     DIVERGED = "the solution diverged"
     INTERRUPTED = "interrupted by the caller"
+    FAILED = "the run failed (the initial static state, or an error in a step)"
 
     @property
     def message(self) -> str:

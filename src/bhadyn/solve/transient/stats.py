@@ -6,7 +6,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-__all__ = ["Stats"]
+__all__ = ["Counts", "Stats"]
 
 StatValue = int | float | str
 
@@ -66,3 +66,19 @@ class Stats(Mapping[str, StatValue]):
         """
         known = set(cls._names())
         return replace(cls(), **{k: v for k, v in data.items() if k in known})
+
+
+@dataclass
+class Counts:
+    """What a run has done so far: accepted and rejected steps, Newton iterations and
+    factorisations."""
+
+    steps: int = 0
+    rejected_steps: int = 0
+    newton_iterations: int = 0
+    factorisations: int = 0
+
+    def attempted(self, iterations: int, factorisations: int) -> None:
+        """Count the work of one attempted step."""
+        self.newton_iterations += iterations
+        self.factorisations += factorisations
