@@ -20,7 +20,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "bhadyn"
 #: The rooms from the bottom up; "" is the package's top-level base modules.
 LAYERS = ("", "model", "fe", "physics", "solve", "analysis", "io", "plot", "studies", "cli")
 #: Top-level modules below every room (the public facade ``bhadyn/__init__.py`` is above all).
-BASE = {"bhadyn.errors", "bhadyn.version", "bhadyn.jsonable"}
+BASE = {"bhadyn.errors", "bhadyn.version", "bhadyn.jsonable", "bhadyn.jit"}
 MAX_LINES = 500
 MAX_SIMULATE_LINES = 60
 

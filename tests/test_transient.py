@@ -456,6 +456,7 @@ def test_failures_before_and_inside_a_step_keep_what_exists(lab, monkeypatch) ->
     assert sol.status is Status.FAILED and sol.t.size == 0
     assert "initial static solve failed: no equilibrium" in sol.message
 
+    # the NumPy reference path: a load evaluation fails
     real = Dynamics.loads
     count = {"n": 0}
 
@@ -465,8 +466,28 @@ def test_failures_before_and_inside_a_step_keep_what_exists(lab, monkeypatch) ->
             raise FloatingPointError("overflow in the contact law")
         return real(self, *args, **kwargs)
 
-    monkeypatch.setattr(Dynamics, "loads", flaky)
-    sol = simulate(lab, duration=0.1, output_interval=1e-3)
+    numpy_lab = lab.model_copy(update={"solver": lab.solver.model_copy(update={"kernel": "numpy"})})
+    with monkeypatch.context() as m:
+        m.setattr(Dynamics, "loads", flaky)
+        sol = simulate(numpy_lab, duration=0.1, output_interval=1e-3)
     assert sol.status is Status.FAILED
     assert "overflow in the contact law" in sol.message and sol.t.size > 3
+    assert np.all(np.isfinite(sol.u))
+
+    # the compiled path: the step kernel fails
+    import bhadyn.solve.transient.compiled as compiled
+
+    real_kernel = compiled.newton_kernel
+    calls = {"n": 0}
+
+    def flaky_kernel(*args):
+        calls["n"] += 1
+        if calls["n"] > 12:
+            raise ZeroDivisionError("pivot")
+        return real_kernel(*args)
+
+    monkeypatch.setattr(compiled, "newton_kernel", flaky_kernel)
+    sol = simulate(lab, duration=0.1, output_interval=1e-3)
+    assert sol.status is Status.FAILED and "pivot" in sol.message
+    assert sol.t.size > 3
     assert np.all(np.isfinite(sol.u))

@@ -13,6 +13,10 @@ from bhadyn.fe.assembly import (
     scatter,
     to_banded,
 )
+from bhadyn.fe.blocks import (
+    BlockTridiagonal,
+    to_blocks,
+)
 from bhadyn.fe.elements import (
     distributed_load_vectors,
     element_matrices,
@@ -27,6 +31,8 @@ from bhadyn.fe.loads import (
 )
 
 __all__ = [
+    "BlockTridiagonal",
+    "to_blocks",
     "bow_load",
     "interpolate_lateral",
     "ContactNodes",

@@ -132,6 +132,15 @@ class Solver(Frozen):
     dt_min: Time = Field(default=1e-6, gt=0, description="s")
     newton_tolerance: float = Field(default=1e-6, gt=0, lt=1)
     newton_max_iterations: int = Field(default=12, ge=1)
+    kernel: Literal["compiled", "numpy"] = Field(
+        default="compiled",
+        description="the step's implementation: compiled (numba) or the NumPy reference",
+    )
+    newton: Literal["full", "modified"] = Field(
+        default="modified",
+        description="full Newton, or modified Newton keeping the factors while they converge "
+        "(compiled kernel only)",
+    )
     max_contact_change: float = Field(
         default=0.25,
         gt=0.0,

@@ -48,6 +48,8 @@ class StepController:
         """The next step from ``t`` (s): the current step, cut to land on the next output time
         and on the end of the run."""
         h = min(self.dt, next_output - t, t_end - t)
+        if abs(h - self.dt) <= 1e-9 * self.dt:
+            return self.dt  # a cut at rounding level is no cut: keep the step's matrices
         return h if h > 0 else self.dt
 
     def acceptable(self, attempt: Attempt, previous: ContactForces | None) -> bool:
@@ -84,9 +86,7 @@ class StepController:
 def divergence(dyn: Dynamics, mesh: Mesh, contact: ContactForces | None, t: float) -> str | None:
     """Why the state at ``t`` (s) has diverged, or None: a node deeper in the wall than its
     clearance (or than 1e-3 of the string's length)."""
-    if contact is None or not np.any(
-        contact.gap > np.maximum(dyn.c_clear, 1e-3 * mesh.s[-1])
-    ):
+    if contact is None or not np.any(contact.gap > dyn.gap_limit):
         return None
     worst = int(dyn.active[int(np.argmax(contact.gap))])
     return (

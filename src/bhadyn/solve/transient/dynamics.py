@@ -80,6 +80,8 @@ class Dynamics:
         c = system.contact
         self.active = np.flatnonzero(c.active)
         self.c_clear = c.clearance[self.active]
+        #: depth in the wall beyond which a run has diverged, per contact node, m
+        self.gap_limit = np.maximum(self.c_clear, 1e-3 * mesh.s[-1])
         self.c_radius = c.radius[self.active]
         self.c_k = c.stiffness[self.active]
         self.c_d = c.damping[self.active]

@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 from bhadyn.fe import System, build_system
 from bhadyn.model import DOF_PER_NODE, UX, UY, UZ, BHAModel
 from bhadyn.solve.statics import SolverError, solve_static
+from bhadyn.solve.transient.compiled import CompiledStepper
 from bhadyn.solve.transient.control import StepController, StepPolicy, divergence
 from bhadyn.solve.transient.drive import Drive
 from bhadyn.solve.transient.dynamics import Dynamics
@@ -73,6 +74,8 @@ class TransientSettings:
     steps: StepPolicy
     output_interval: float
     duration: float
+    kernel: str = "compiled"
+    modified_newton: bool = False
 
     @classmethod
     def of(cls, model: BHAModel) -> TransientSettings:
@@ -84,6 +87,8 @@ class TransientSettings:
             StepPolicy(sv.dt, sv.dt_min, sv.max_contact_change),
             sv.output_interval,
             duration_of(model),
+            sv.kernel,
+            sv.newton == "modified",
         )
 
     def overridden(
@@ -140,7 +145,7 @@ def _initial(
 
 def _parts(
     system: System, dyn: Dynamics, drive: Drive, settings: TransientSettings
-) -> tuple[NewtonStepper, StepController, OutputPolicy]:
+) -> tuple[NewtonStepper | CompiledStepper, StepController, OutputPolicy]:
     """The step's solver, the step controller and the output policy of a run: Newton on the
     steps, with the characteristic scales of its convergence test: the
     clearance for lengths, over the shortest element for angles; the static loads, the bow's,
@@ -158,8 +163,16 @@ def _parts(
         1e-9 * k_diag * length_scale,
         1e-12,
     )
+    stepper: NewtonStepper | CompiledStepper = (
+        CompiledStepper(
+            settings.scheme, dyn, drive, settings.newton, scale, f_ref,
+            modified=settings.modified_newton,
+        )
+        if settings.kernel == "compiled"
+        else NewtonStepper(settings.scheme, dyn, drive, settings.newton, scale, f_ref)
+    )
     return (
-        NewtonStepper(settings.scheme, dyn, drive, settings.newton, scale, f_ref),
+        stepper,
         StepController(settings.steps, settings.output_interval, dyn.active.size),
         OutputPolicy(settings.output_interval, settings.duration),
     )

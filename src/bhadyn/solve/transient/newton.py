@@ -119,5 +119,5 @@ class NewtonStepper:
                 break
         if converged and not np.all(np.isfinite(qn)):
             converged = False
-        end = scheme.correct(dyn, state, qn, h, drive) if converged else None
+        end = scheme.correct(dyn, state, qn, h, res) if converged else None
         return Attempt(h, qn, converged, res, iterations, factorisations, state=end)

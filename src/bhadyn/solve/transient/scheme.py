@@ -147,14 +147,26 @@ class GeneralizedAlpha:
         return -(1 - self.alpha_f) * block
 
     def correct(
-        self, dyn: Dynamics, state: State, qn: FloatArray, h: float, drive: Drive
+        self,
+        dyn: Dynamics,
+        state: State,
+        qn: FloatArray,
+        h: float,
+        contact: ContactForces | None,
     ) -> State:
-        """The accepted state at the end of a step to the converged positions ``qn``."""
-        t1 = state.t + h
+        """The accepted state at the end of a step to the converged positions ``qn``.
+
+        No load is evaluated again: the force balance ``g`` at the end of the step is the one
+        the scheme's equation gives once its residual vanishes,
+        (1 − α_m) M a₁ + α_m M a₀ + (1 − α_f) g₁ + α_f g₀ = 0, and the contact state is that
+        of the last Newton iterate (both differ from a fresh evaluation by the Newton
+        tolerance)."""
         an, vn = self.kinematics(state, qn, h)
-        f1, _, _, _, contact = dyn.loads(qn, vn, an, t1, drive, tangent=False)
-        g = self.balance(dyn, qn, vn, f1, drive.rate(t1))
-        return State(t1, qn, vn, an, g, contact)
+        am, af = self.alpha_m, self.alpha_f
+        g: FloatArray = -((1 - am) * (dyn.M @ an) + am * (dyn.M @ state.a) + af * state.g) / (
+            1 - af
+        )
+        return State(state.t + h, qn, vn, an, g, contact)
 
 
 def integrator(name: str, rho_inf: float = 0.8) -> GeneralizedAlpha:
