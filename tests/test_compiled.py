@@ -156,3 +156,21 @@ def test_node_load_kernel_matches_the_numpy_laws_and_their_tangents():
     act = dyn.active
     assert np.array_equal(flags[act], res.in_contact)
     assert np.allclose(normal[act], res.normal, rtol=1e-12, atol=1e-15)
+
+
+def test_error_control_holds_the_local_error_and_takes_fewer_steps():
+    """With ``solver.error_tolerance`` the step doubles while the estimated local error
+    (β − 1/6) h² |Δa| stays small and halves when it does not: every accepted step is within
+    the tolerance, and a smooth stretch (no contact changes) takes fewer steps."""
+    over = ["numerics.elements=30", "operation.rpm=60", "solver.dt=2.5e-4"]
+    fixed = simulate(load_model("lab-rig", over), duration=0.4)
+    tol = 1e-4
+    ctl = simulate(load_model("lab-rig", [*over, f"solver.error_tolerance={tol}"]), duration=0.4)
+    assert fixed.success and ctl.success
+    assert 0 < ctl.stats["max_error_estimate"] <= tol
+    assert ctl.stats["error_tolerance"] == tol
+    assert ctl.stats["steps"] < 0.7 * fixed.stats["steps"]
+    c = float(np.max(fixed.clearance))
+    x_f = fixed.trajectory(1.0)[1]
+    x_c = ctl.trajectory(1.0)[1]
+    assert np.max(np.abs(x_f - x_c)) < 0.02 * c

@@ -118,6 +118,24 @@ def _contact(
 
 
 @jit
+def _clear_tangent(i: int, dq: FloatArray, dv: FloatArray, da: FloatArray) -> None:
+    """Zero the entries of node i's tangent blocks that the loads write (the others are never
+    written and stay as the caller made them: zero)."""
+    for r in (0, 1, 2, 5):
+        for c in (0, 1, 2, 5):
+            dv[i, r, c] = 0.0
+        dq[i, r, 0] = 0.0
+        dq[i, r, 1] = 0.0
+        dq[i, r, 5] = 0.0
+    dq[i, 3, 5] = 0.0
+    dq[i, 4, 5] = 0.0
+    da[i, 0, 5] = 0.0
+    da[i, 1, 5] = 0.0
+    da[i, 5, 0] = 0.0
+    da[i, 5, 1] = 0.0
+
+
+@jit
 def node_loads(
     q: FloatArray,
     v: FloatArray,
@@ -156,12 +174,10 @@ def node_loads(
     """
     n_node = force.shape[0]
     force[:] = 0.0
-    if tangent:
-        dq[:] = 0.0
-        dv[:] = 0.0
-        da[:] = 0.0
     for i in range(n_node):
         b = 6 * i
+        if tangent:
+            _clear_tangent(i, dq, dv, da)
         if active[i]:
             _contact(
                 i,

@@ -90,6 +90,7 @@ class CompiledStepper:
         full_scale = np.ones(n_dof)
         full_scale[system.free] = scale
         self.scale = full_scale
+        self.scale_free = np.asarray(scale, dtype=float)
         self.coeffs = np.array([scheme.alpha_m, scheme.alpha_f, scheme.beta, scheme.gamma])
         self.JD = np.zeros((n_node, 6, 6))
         self.JU = np.zeros((max(n_node - 1, 0), 6, 6))
@@ -232,4 +233,5 @@ class CompiledStepper:
         if ok:
             state_contact = self._contact(normal, gap, flags) if self.act_idx.size else None
             end = State(t1, qn, vn, an, gn, state_contact)
-        return Attempt(h, qn, ok, contact, iterations, factorisations, state=end)
+        err = self.scheme.error_norm(state, end, h, self.scale_free) if end is not None else 0.0
+        return Attempt(h, qn, ok, contact, iterations, factorisations, state=end, error_norm=err)

@@ -32,6 +32,11 @@ class StepPolicy:
     dt: float = 1e-3
     dt_min: float = 1e-6
     max_contact_change: float = 0.25
+    #: Local error per step the step size is held to, as a share of the length scale of the
+    #: convergence test (the clearance); None: fixed steps.
+    error_tolerance: float | None = None
+    #: The largest step error control may take, s (None: the output interval).
+    dt_max: float | None = None
 
 
 class StepController:
@@ -43,6 +48,11 @@ class StepController:
         self.dt = self.nominal
         self.good = 0
         self.n_contact_nodes = n_contact_nodes
+        self.controlled = policy.error_tolerance is not None
+        if self.controlled:
+            cap = output_interval if policy.dt_max is None else policy.dt_max
+            self.nominal = max(self.nominal, min(cap, output_interval))
+        self.errors_small = 0
 
     def step(self, t: float, next_output: float, t_end: float) -> float:
         """The next step from ``t`` (s): the current step, cut to land on the next output time
@@ -53,8 +63,12 @@ class StepController:
         return h if h > 0 else self.dt
 
     def acceptable(self, attempt: Attempt, previous: ContactForces | None) -> bool:
-        """Whether to accept a converged attempt: not too many contact changes at once."""
+        """Whether to accept a converged attempt: its local error within the tolerance (when
+        the step is error-controlled), and not too many contact changes at once."""
         if not attempt.converged:
+            return False
+        tol = self.policy.error_tolerance
+        if tol is not None and attempt.error_norm > tol and attempt.h > 4 * self.policy.dt_min:
             return False
         res = attempt.contact
         if res is None or previous is None:
@@ -75,8 +89,21 @@ class StepController:
             f"solver.dt_min = {self.policy.dt_min:g} s); results up to t = {t:.6g} s are kept"
         )
 
-    def accepted(self) -> None:
-        """Count a good step; grow a reduced step after :data:`GROW_AFTER` of them."""
+    def accepted(self, attempt: Attempt | None = None) -> None:
+        """Count a good step; grow a reduced step after :data:`GROW_AFTER` of them. With error
+        control the step doubles (up to ``dt_max``) after :data:`GROW_AFTER` steps in a row
+        whose error would stay within the tolerance at twice the step (the error of these
+        schemes grows as h³: below 1/8 of the tolerance)."""
+        tol = self.policy.error_tolerance
+        if tol is not None and attempt is not None:
+            self.errors_small = self.errors_small + 1 if attempt.error_norm < tol / 8 else 0
+            if self.errors_small >= GROW_AFTER and self.dt < self.nominal:
+                self.dt = min(self.nominal, 2 * self.dt)
+                self.errors_small = 0
+                self.good = 0
+                return
+            if attempt.error_norm >= tol / 8:
+                return
         self.good += 1
         if self.dt < self.nominal and self.good >= GROW_AFTER:
             self.dt = min(self.nominal, 2 * self.dt)

@@ -84,7 +84,9 @@ class TransientSettings:
         return cls(
             integrator(sv.integrator, sv.rho_inf),
             NewtonPolicy(sv.newton_tolerance, sv.newton_max_iterations),
-            StepPolicy(sv.dt, sv.dt_min, sv.max_contact_change),
+            StepPolicy(
+                sv.dt, sv.dt_min, sv.max_contact_change, sv.error_tolerance, sv.dt_max
+            ),
             sv.output_interval,
             duration_of(model),
             sv.kernel,
@@ -129,6 +131,8 @@ class TransientSettings:
             newton_tolerance=nw.tolerance,
             newton_max_iterations=nw.max_iterations,
             output_interval=self.output_interval,
+            max_error_estimate=counts.max_error,
+            error_tolerance=st.error_tolerance or 0.0,
         )
 
 
@@ -253,12 +257,12 @@ def simulate(
             continue
         assert attempt.state is not None
         state = attempt.state
-        counts.steps += 1
+        counts.accepted(attempt.error_norm)
         if (why := divergence(dyn, system.mesh, state.contact, state.t)) is not None:
             status, message = Status.DIVERGED, why
             recorder.record(state)
             break
-        control.accepted()
+        control.accepted(attempt)
         halt = stop is not None and stop()
         if output.due(state.t) or halt:
             recorder.record(state)

@@ -51,6 +51,8 @@ class Attempt:
     error: str | None = None
     #: The state at the end of the step when Newton converged (the corrector's), else None.
     state: State | None = None
+    #: Estimated local error of the step, max |e| / scale over the free DOFs (0 unknown).
+    error_norm: float = 0.0
 
 
 class NewtonStepper:
@@ -120,4 +122,5 @@ class NewtonStepper:
         if converged and not np.all(np.isfinite(qn)):
             converged = False
         end = scheme.correct(dyn, state, qn, h, res) if converged else None
-        return Attempt(h, qn, converged, res, iterations, factorisations, state=end)
+        err = scheme.error_norm(state, end, h, self.scale) if end is not None else 0.0
+        return Attempt(h, qn, converged, res, iterations, factorisations, state=end, error_norm=err)

@@ -146,6 +146,14 @@ class GeneralizedAlpha:
             block += da / (self.beta * h * h)
         return -(1 - self.alpha_f) * block
 
+    def error_norm(self, state: State, end: State, h: float, scale: FloatArray) -> float:
+        """The step's local error estimate (Zienkiewicz and Xie 1991),
+        e = (β − 1/6) h² (a₁ − a₀), as max |e| / scale over the DOFs (scale in m and rad).
+        It is the difference between the scheme's displacement and a third-order Taylor
+        step; zero for a constant acceleration."""
+        e = abs(self.beta - 1.0 / 6.0) * h * h * np.abs(end.a - state.a)
+        return float(np.max(e / scale)) if e.size else 0.0
+
     def correct(
         self,
         dyn: Dynamics,

@@ -19,6 +19,8 @@ class Stats(Mapping[str, StatValue]):
     newton_iterations, factorisations : Newton iterations and banded LU factorisations
     wall_time_s : wall-clock time of the run, s; simulated_time_s : time reached, s
     integrator, alpha_m, alpha_f, beta, gamma : the scheme
+    max_error_estimate : largest local error estimate of an accepted step, as a share of the
+        clearance; error_tolerance : the tolerance steps were held to (0: fixed steps)
     dt, dt_min, output_interval : nominal and smallest step, output interval, s
     newton_tolerance, newton_max_iterations : the Newton policy
     """
@@ -39,6 +41,9 @@ class Stats(Mapping[str, StatValue]):
     newton_tolerance: float = 0.0
     newton_max_iterations: int = 0
     output_interval: float = 0.0
+    #: Largest local error estimate of an accepted step, relative to the clearance.
+    max_error_estimate: float = 0.0
+    error_tolerance: float = 0.0
 
     def __getitem__(self, key: str) -> StatValue:
         if key not in self._names():
@@ -77,6 +82,12 @@ class Counts:
     rejected_steps: int = 0
     newton_iterations: int = 0
     factorisations: int = 0
+    max_error: float = 0.0
+
+    def accepted(self, error: float) -> None:
+        """Count an accepted step and its local error estimate (share of the clearance)."""
+        self.steps += 1
+        self.max_error = max(self.max_error, error)
 
     def attempted(self, iterations: int, factorisations: int) -> None:
         """Count the work of one attempted step."""
