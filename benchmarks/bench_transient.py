@@ -1,19 +1,24 @@
-"""Speed of the transient solver (issue 3, "Speed").
+"""Speed of the transient solver (issue 9): before and after, side by side, in one process.
 
-1. The default run: the calibrated laboratory rig (100 elements, base case), ``simulate(model,
-   duration=10.0)``; reports wall time, simulated seconds per wall second, steps, rejected
-   steps, Newton iterations per step and factorisations (the target: under 60 s of wall time).
-2. Cost per step against the mesh: 50, 100, 200, 400 elements, ``--scaling-duration`` s each
-   (best of ``--repeat``), with the exponent p of a least-squares fit cost ∝ n_elem^p.
-3. ``--profile``: cProfile of a short default run, top functions by own time.
+1. Side by side: the NumPy reference step with full Newton (``solver.kernel=numpy``,
+   ``solver.newton=full``: the solver as it was) against the compiled step with modified
+   Newton (the default), on the default run (``bhadyn run``'s model and duration, solver
+   only), the laboratory rig at 300 r/min (100 elements, contact at every node, 2 s), and the
+   same at dt = 1e-4 s (0.5 s); wall s, simulated s per wall s, steps, Newton iterations per
+   step, factorisations.
+2. Cost per step against the mesh, 50–800 elements (compiled): the fitted exponent of
+   cost ∝ n^p and the fixed part a of cost = a + b n, as a share of a step at 100 elements.
+3. ``--processes``: the whole ``bhadyn run`` process (import, solve, files, figures) and
+   ``bhadyn study all --workers 2``, timed as subprocesses.
+4. ``--profile``: cProfile of a short default run.
 
+Each timed run is preceded by a short warm-up in the same process (numba's cache loaded).
 Usage::
 
-    python benchmarks/bench_transient.py              # all three, Markdown on stdout
-    python benchmarks/bench_transient.py --no-default --profile
+    python benchmarks/bench_transient.py                 # 1 and 2, Markdown on stdout
+    python benchmarks/bench_transient.py --processes --profile
 
-The wall times include the static solve that starts each run. Results are recorded in
-benchmarks/README.md.
+Results are recorded in benchmarks/README.md.
 """
 
 from __future__ import annotations
@@ -27,17 +32,26 @@ import pstats
 import sys
 import time
 
+import numba
 import numpy as np
 import scipy
 
 from bhadyn.model import load_model
 from bhadyn.solve import simulate
 
-ELEMENTS = (50, 100, 200, 400)
+ELEMENTS = (50, 100, 200, 400, 800)
+BEFORE = ["solver.kernel=numpy", "solver.newton=full"]
+AFTER = ["solver.kernel=compiled", "solver.newton=modified"]
+CASES = (
+    ("default run", None, [], None),
+    ("lab rig, 300 r/min", "lab-rig", ["operation.rpm=300"], 2.0),
+    ("lab rig, 300 r/min, dt 1e-4 s", "lab-rig", ["operation.rpm=300", "solver.dt=1e-4"], 0.5),
+)
 
 
-def timed_run(overrides: list[str], duration: float) -> dict:
-    model = load_model(None, overrides)
+def timed_run(source: str | None, overrides: list[str], duration: float | None) -> dict:
+    model = load_model(source, overrides)
+    simulate(model, duration=0.01)  # warm-up: numba's cache, first allocations
     start = time.perf_counter()
     sol = simulate(model, duration=duration)
     wall = time.perf_counter() - start
@@ -46,32 +60,39 @@ def timed_run(overrides: list[str], duration: float) -> dict:
         "status": sol.status.name,
         "n_node": int(sol.s.size),
         "wall_s": wall,
-        "simulated_s": st["simulated_time_s"],
-        "steps": st["steps"],
-        "rejected": st["rejected_steps"],
-        "newton": st["newton_iterations"],
-        "factorisations": st["factorisations"],
+        "simulated_s": float(st["simulated_time_s"]),
+        "steps": int(st["steps"]),
+        "rejected": int(st["rejected_steps"]),
+        "newton": int(st["newton_iterations"]),
+        "factorisations": int(st["factorisations"]),
     }
 
 
-def default_run(duration: float) -> str:
-    r = timed_run([], duration)
-    return (
-        f"**Default run** (lab rig, 100 elements, `simulate(model, duration={duration:g})`, "
-        "status " + r["status"] + ")\n\n"
-        "| wall s | simulated s / wall s | steps | rejected | Newton it. | Newton/step "
-        "| factorisations |\n|---|---|---|---|---|---|---|\n"
-        f"| {r['wall_s']:.2f} | {r['simulated_s'] / r['wall_s']:.3f} | {r['steps']} | "
-        f"{r['rejected']} | {r['newton']} | {r['newton'] / r['steps']:.2f} | "
-        f"{r['factorisations']} |\n"
+def side_by_side() -> str:
+    out = (
+        "**Before and after** (solver only, one process, one thread)\n\n"
+        "| case | step | wall s | simulated s / wall s | steps | Newton/step "
+        "| factorisations | speed-up |\n|---|---|---|---|---|---|---|---|\n"
     )
+    for name, source, over, duration in CASES:
+        before = timed_run(source, [*over, *BEFORE], duration)
+        after = timed_run(source, [*over, *AFTER], duration)
+        for label, r in (("NumPy, full Newton", before), ("compiled, modified Newton", after)):
+            gain = before["wall_s"] / r["wall_s"]
+            out += (
+                f"| {name} | {label} | {r['wall_s']:.2f} | {r['simulated_s'] / r['wall_s']:.2f} "
+                f"| {r['steps']} | {r['newton'] / r['steps']:.2f} | {r['factorisations']} "
+                f"| {gain:.1f}× |\n"
+            )
+    return out
 
 
 def scaling(duration: float, repeat: int) -> str:
     rows = []
     for n in ELEMENTS:
+        over = ["operation.rpm=300", f"numerics.elements={n}", *AFTER]
         best = min(
-            (timed_run([f"numerics.elements={n}"], duration) for _ in range(repeat)),
+            (timed_run("lab-rig", over, duration) for _ in range(repeat)),
             key=lambda r: r["wall_s"],
         )
         best["elements"] = n
@@ -82,6 +103,8 @@ def scaling(duration: float, repeat: int) -> str:
     p_step = np.polyfit(np.log(n_elem), np.log(per_step), 1)[0]
     p_newton = np.polyfit(np.log(n_elem), np.log(per_newton), 1)[0]
     p_tail = np.polyfit(np.log(n_elem[-3:]), np.log(per_step[-3:]), 1)[0]
+    b, a = np.polyfit(n_elem, per_step, 1)
+    fixed_share = a / (a + 100 * b)
     out = (
         f"**Cost against the mesh** ({duration:g} s simulated each, best of {repeat})\n\n"
         "| elements | nodes | steps | rejected | Newton/step | wall s | ms / step "
@@ -96,8 +119,33 @@ def scaling(duration: float, repeat: int) -> str:
     out += (
         f"\nFitted growth exponent (cost per step ∝ n_elem^p): p = {p_step:.2f} over "
         f"{ELEMENTS[0]}–{ELEMENTS[-1]} elements, {p_tail:.2f} over {ELEMENTS[1]}–{ELEMENTS[-1]}; "
-        f"per Newton iteration p = {p_newton:.2f}.\n"
+        f"per Newton iteration p = {p_newton:.2f}. Linear fit cost = a + b n: "
+        f"a = {1e6 * a:.1f} µs, b = {1e6 * b:.3f} µs per element; the fixed part is "
+        f"{100 * fixed_share:.0f} % of a step at 100 elements.\n"
     )
+    return out
+
+
+def processes() -> str:
+    import subprocess
+    import tempfile
+
+    commands = (
+        ("bhadyn run (default)", ["bhadyn", "run", "--out", "{tmp}/run", "--quiet"]),
+        (
+            "bhadyn study all --workers 2",
+            ["bhadyn", "study", "all", "--workers", "2", "--out", "{tmp}/all", "--quiet"],
+        ),
+    )
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, cmd in commands:
+            start = time.perf_counter()
+            done = subprocess.run([c.format(tmp=tmp) for c in cmd], capture_output=True, text=True)
+            rows.append((label, time.perf_counter() - start, done.returncode))
+    out = "**Whole processes**\n\n| command | wall s | exit |\n|---|---|---|\n"
+    for label, wall, rc in rows:
+        out += f"| `{label}` | {wall:.1f} | {rc} |\n"
     return out
 
 
@@ -122,16 +170,17 @@ def profile(duration: float, top: int) -> str:
 def machine() -> str:
     return (
         f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
+        f"numba {numba.__version__}, "
         f"{os.cpu_count()} CPUs ({platform.processor() or platform.machine()})"
     )
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--duration", type=float, default=10.0, help="default run, s")
     parser.add_argument("--scaling-duration", type=float, default=1.0, help="s per mesh")
     parser.add_argument("--repeat", type=int, default=1, help="runs per mesh (best kept)")
-    parser.add_argument("--no-default", action="store_true", help="skip the default run")
+    parser.add_argument("--no-default", action="store_true", help="skip the side-by-side table")
+    parser.add_argument("--processes", action="store_true", help="time whole CLI processes")
     parser.add_argument("--no-scaling", action="store_true", help="skip the mesh scaling")
     parser.add_argument("--profile", action="store_true", help="cProfile a short run")
     parser.add_argument("--profile-duration", type=float, default=1.0)
@@ -140,9 +189,11 @@ def main(argv: list[str] | None = None) -> int:
 
     print(machine() + "\n")
     if not args.no_default:
-        print(default_run(args.duration))
+        print(side_by_side())
     if not args.no_scaling:
         print(scaling(args.scaling_duration, args.repeat))
+    if args.processes:
+        print(processes())
     if args.profile:
         print(profile(args.profile_duration, args.top))
     return 0

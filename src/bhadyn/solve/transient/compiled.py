@@ -45,6 +45,7 @@ class CompiledStepper:
         force_scale: float,
         *,
         modified: bool = False,
+        error_control: bool = False,
     ):
         system: System = dyn.system
         self.scheme, self.dyn, self.drive, self.policy = scheme, dyn, drive, policy
@@ -91,6 +92,7 @@ class CompiledStepper:
         full_scale[system.free] = scale
         self.scale = full_scale
         self.scale_free = np.asarray(scale, dtype=float)
+        self.controlled = error_control
         self.coeffs = np.array([scheme.alpha_m, scheme.alpha_f, scheme.beta, scheme.gamma])
         self.JD = np.zeros((n_node, 6, 6))
         self.JU = np.zeros((max(n_node - 1, 0), 6, 6))
@@ -102,7 +104,7 @@ class CompiledStepper:
         self.factors = np.zeros((n_node, 6, 6))
         self.W = np.zeros_like(self.JU)
         self.have_factors = np.zeros(1, dtype=bool)
-        self.factored_contact: NDArray[np.bool_] | None = None
+        self.factored_contact = np.zeros(n_node, dtype=bool)
         self.factor_key: tuple[float, float] | None = None
         self.act_idx = np.flatnonzero(self.active)
         self._no_force = np.zeros((self.act_idx.size, 4))
@@ -162,10 +164,6 @@ class CompiledStepper:
         t1 = state.t + h
         rate, psi, accel = self.drive.rate(t1), self.drive.angle(t1), self.drive.accel(t1)
         self._constant(h, rate)
-        prev = state.contact.in_contact if state.contact is not None else None
-        if self.modified and self.have_factors[0] and prev is not None:
-            if self.factored_contact is None or not np.array_equal(prev, self.factored_contact):
-                self.have_factors[0] = False
         n_free = self.free.size
         qn, vn, an, gn = (np.empty(n_free) for _ in range(4))
         normal, gap = self._nodes
@@ -214,6 +212,7 @@ class CompiledStepper:
             self.factors,
             self.W,
             self.have_factors,
+            self.factored_contact,
             qn,
             vn,
             an,
@@ -225,13 +224,14 @@ class CompiledStepper:
             self.counts,
         )
         if self.modified and self.have_factors[0] and not had:
-            self.factored_contact = None if prev is None else prev.copy()
             self.factor_key = self.key
         iterations, factorisations = int(self.counts[0]), int(self.counts[1])
+        # the end state's contact is the last iterate's (see GeneralizedAlpha.correct)
         contact = self._contact(normal, gap, iterate) if self.act_idx.size else None
-        end = None
-        if ok:
-            state_contact = self._contact(normal, gap, flags) if self.act_idx.size else None
-            end = State(t1, qn, vn, an, gn, state_contact)
-        err = self.scheme.error_norm(state, end, h, self.scale_free) if end is not None else 0.0
+        end = State(t1, qn, vn, an, gn, contact) if ok else None
+        err = (
+            self.scheme.error_norm(state, end, h, self.scale_free)
+            if end is not None and self.controlled
+            else 0.0
+        )
         return Attempt(h, qn, ok, contact, iterations, factorisations, state=end, error_norm=err)

@@ -159,6 +159,7 @@ def newton_kernel(
     factors: FloatArray,
     W: FloatArray,
     have_factors: BoolArray,
+    factored_contact: BoolArray,
     qn_free: FloatArray,
     vn_free: FloatArray,
     an_free: FloatArray,
@@ -196,6 +197,7 @@ def newton_kernel(
         a[k] = a_free[j]
         g[k] = g_free[j]
     force = np.zeros((n_node, 6))
+    force_prev = np.zeros((n_node, 6))
     dq = np.zeros((n_node, 6, 6))
     dv = np.zeros((n_node, 6, 6))
     da = np.zeros((n_node, 6, 6))
@@ -247,13 +249,30 @@ def newton_kernel(
             gap,
             iterate_contact,
         )
-        _balance(SD, SU, SL, qn, vn, force, f_static, m_rot, accel, free, r)
-        for k in range(n_dof):
-            r[k] = (1 - af) * r[k] + af * g[k]
-            mix[k] = (1 - am) * an[k] + am * a[k]
-        block_matvec_add(MD[M_], MU[M_], ML[M_], mix, 1.0, r)
-        for k in range(n_dof):
-            r[k] *= free[k]
+        if reuse and have_factors[0]:
+            for i in range(n_node):
+                if iterate_contact[i] != factored_contact[i]:
+                    have_factors[0] = False  # the contact set changed: refresh the tangent
+                    break
+        if reuse and iterations > 1:
+            # modified Newton: the residual's linear part changes by J0 dx (J0 its exact
+            # derivative), the loads' by their difference
+            block_matvec_add(JD, JU, JL, dx, 1.0, r)
+            for i in range(n_node):
+                for c in range(6):
+                    k = 6 * i + c
+                    r[k] = (r[k] - (1 - af) * (force[i, c] - force_prev[i, c])) * free[k]
+        else:
+            _balance(SD, SU, SL, qn, vn, force, f_static, m_rot, accel, free, r)
+            for k in range(n_dof):
+                r[k] = (1 - af) * r[k] + af * g[k]
+                mix[k] = (1 - am) * an[k] + am * a[k]
+            block_matvec_add(MD[M_], MU[M_], ML[M_], mix, 1.0, r)
+            for k in range(n_dof):
+                r[k] *= free[k]
+        for i in range(n_node):
+            for c in range(6):
+                force_prev[i, c] = force[i, c]
         if not reuse or not have_factors[0]:
             for i in range(n_node):
                 for x in range(6):
@@ -265,6 +284,8 @@ def newton_kernel(
                 have_factors[0] = False
                 break
             have_factors[0] = True
+            for i in range(n_node):
+                factored_contact[i] = iterate_contact[i]
             factorisations += 1
             fresh = True
         block_solve(factors, W, JU, r, dx)

@@ -167,13 +167,22 @@ def _parts(
         1e-9 * k_diag * length_scale,
         1e-12,
     )
+    controlled = settings.steps.error_tolerance is not None
     stepper: NewtonStepper | CompiledStepper = (
         CompiledStepper(
-            settings.scheme, dyn, drive, settings.newton, scale, f_ref,
+            settings.scheme,
+            dyn,
+            drive,
+            settings.newton,
+            scale,
+            f_ref,
             modified=settings.modified_newton,
+            error_control=controlled,
         )
         if settings.kernel == "compiled"
-        else NewtonStepper(settings.scheme, dyn, drive, settings.newton, scale, f_ref)
+        else NewtonStepper(
+            settings.scheme, dyn, drive, settings.newton, scale, f_ref, error_control=controlled
+        )
     )
     return (
         stepper,

@@ -69,6 +69,8 @@ class NewtonStepper:
         policy: NewtonPolicy,
         scale: FloatArray,
         force_scale: float,
+        *,
+        error_control: bool = False,
     ):
         self.scheme = scheme
         self.dyn = dyn
@@ -77,6 +79,7 @@ class NewtonStepper:
         self.scale = scale
         self.force_scale = force_scale
         self.linear = BandedSolver(scheme, dyn)
+        self.controlled = error_control
 
     def attempt(self, state: State, h: float) -> Attempt:
         """Newton iterations for a step of ``h`` s from ``state``, and the corrected end state
@@ -122,5 +125,9 @@ class NewtonStepper:
         if converged and not np.all(np.isfinite(qn)):
             converged = False
         end = scheme.correct(dyn, state, qn, h, res) if converged else None
-        err = scheme.error_norm(state, end, h, self.scale) if end is not None else 0.0
+        err = (
+            scheme.error_norm(state, end, h, self.scale)
+            if end is not None and self.controlled
+            else 0.0
+        )
         return Attempt(h, qn, converged, res, iterations, factorisations, state=end, error_norm=err)
