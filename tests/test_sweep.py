@@ -198,14 +198,9 @@ def test_outputs_of_a_study(serial_run: tuple[Path, Any]) -> None:
     assert all(c.ok and c.how == "run" for c in res.cases)
     for cid in ("rpm-100", "rpm-300"):
         files = {p.name for p in (out / "cases" / cid).iterdir()}
-        assert files >= {
-            "result.nc",
-            "summary.json",
-            "model.toml",
-            "trajectories.png",
-            "timeseries.png",
-            CASE_FILE,
-        }
+        assert files >= {"result.nc", "summary.json", "model.toml", CASE_FILE}
+        # no per-case figures in a study's inner loop: the study draws its own grid
+        assert not {"trajectories.png", "timeseries.png"} & files
     for name in ("summary.csv", "study.json", "grid_trajectories.png", "grid_ranges.png"):
         assert (out / name).is_file(), name
     info = json.loads((out / "cases" / "rpm-300" / CASE_FILE).read_text())

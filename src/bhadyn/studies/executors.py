@@ -6,12 +6,20 @@ Each case travels to its worker as the TOML text of its resolved model; the work
 tests may replace ``executors.run_job``). A case's failure is a value (``{"error": text}``),
 never a crash of the study. On Dask, the workers send the files back (default) or write
 them straight into the case folder when it is on a shared filesystem.
+
+No orphans: a pool worker ignores Ctrl-C (the parent handles it and ends the pool) and watches
+its parent; when the parent is gone (killed, even by SIGKILL), the worker ends within
+:data:`PARENT_POLL_S` s instead of computing on.
 """
 
 from __future__ import annotations
 
 import importlib
+import os
+import signal
 import tempfile
+import threading
+import time
 import tomllib
 import traceback
 from collections.abc import Callable, Sequence
@@ -19,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeAlias
 
+from bhadyn.io import is_internal, write_bytes
 from bhadyn.model import model_from_dict
 from bhadyn.studies.definition import StudyError
 from bhadyn.studies.job import run_job
@@ -36,10 +45,13 @@ __all__ = [
     "execute_serial",
     "run_case_in_dir",
     "run_case_returning_files",
+    "watch_parent",
 ]
 
 #: Seconds a Dask client waits for the scheduler before giving up.
 DASK_CONNECT_TIMEOUT = 30
+#: Seconds between a pool worker's checks that its parent is alive.
+PARENT_POLL_S = 0.5
 
 #: A ``dask.distributed.Client``; typed loosely because Dask is optional and its client is
 #: not fully typed.
@@ -62,8 +74,11 @@ def run_case_in_dir(model_toml: str, directory: str, light: bool = False) -> dic
     try:
         model = model_from_dict(tomllib.loads(model_toml))
         if light:
-            return {"summary": run_job(model, directory, figures=False, result=False)}
-        return {"summary": run_job(model, directory)}
+            return {
+                "summary": run_job(model, directory, figures=False, result=False, lock=False)
+            }
+        # no per-case figures: the study draws its own grid from the results
+        return {"summary": run_job(model, directory, figures=False, lock=False)}
     except Exception as exc:  # noqa: BLE001 - a case's failure is a value, not a crash
         return {"error": error_text(exc)}
 
@@ -74,7 +89,9 @@ def run_case_returning_files(model_toml: str, light: bool = False) -> dict[str, 
     with tempfile.TemporaryDirectory(prefix="bhadyn-case-") as tmp:
         out = run_case_in_dir(model_toml, tmp, light)
         if "error" not in out:
-            out["files"] = {p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir())}
+            out["files"] = {
+                p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir()) if not is_internal(p)
+            }
         return out
 
 
@@ -102,15 +119,32 @@ def execute_serial(tasks: Sequence[Task], done: Done) -> None:
         done(task, run_case_in_dir(task.model_toml, str(task.directory), task.light))
 
 
+def watch_parent(parent: int) -> None:
+    """Pool worker initializer: ignore Ctrl-C (the parent ends the pool) and end this process
+    as soon as its parent ``parent`` (a process id) is gone."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)  # the study that wanted this case is gone: stop computing it
+
+    threading.Thread(target=watch, name="bhadyn-parent-watch", daemon=True).start()
+
+
 def execute_pool(tasks: Sequence[Task], workers: int, done: Done) -> None:
-    """Run the tasks in a pool of at most ``workers`` spawned processes."""
+    """Run the tasks in a pool of at most ``workers`` spawned processes, which end with
+    this one (:func:`watch_parent`)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     # "spawn": fresh interpreters, no fork of a parent that may run threads (rich's refresh
     # thread, a Dask client); costs one import of bhadyn per worker.
     pool = ProcessPoolExecutor(
-        max_workers=min(workers, len(tasks)), mp_context=multiprocessing.get_context("spawn")
+        max_workers=min(workers, len(tasks)),
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=watch_parent,
+        initargs=(os.getpid(),),
     )
     try:
         futures = {
@@ -123,6 +157,9 @@ def execute_pool(tasks: Sequence[Task], workers: int, done: Done) -> None:
                 outcome = {"error": error_text(exc)}
             done(futures[fut], outcome)
     except BaseException:
+        # Interrupted (Ctrl-C, a signal): end the running cases too, not only the queued ones.
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
@@ -146,6 +183,11 @@ def dask_client(scheduler: str | DaskClient) -> tuple[DaskClient, bool]:
         return distributed.Client(scheduler, timeout=DASK_CONNECT_TIMEOUT), True
     except (OSError, TimeoutError) as exc:
         raise StudyError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    except Exception as exc:  # noqa: BLE001 - Dask refuses a bad address in many ways
+        raise StudyError(
+            f"--scheduler {scheduler!r}: not a Dask scheduler address ({exc}); allowed: "
+            "tcp://HOST:PORT"
+        ) from None
 
 
 def execute_dask(
@@ -176,7 +218,7 @@ def execute_dask(
             except Exception as exc:  # noqa: BLE001 - a lost worker fails its case only
                 outcome = {"error": error_text(exc)}
             for name, blob in outcome.pop("files", {}).items():
-                (task.directory / name).write_bytes(blob)
+                write_bytes(task.directory / name, blob)
             done(task, outcome)
     except BaseException:
         client.cancel(futures)

@@ -109,6 +109,8 @@ class CompiledStepper:
         self.act_idx = np.flatnonzero(self.active)
         self._no_force = np.zeros((self.act_idx.size, 4))
         self.counts = np.zeros(2, dtype=np.int64)
+        self.work = np.zeros((5, n_dof))
+        self.blocks = np.zeros((4, n_node, 6, 6))
         self._nodes = [np.zeros(n_node) for _ in range(2)]
         self._flags = [np.zeros(n_node, dtype=bool) for _ in range(2)]
 
@@ -222,6 +224,8 @@ class CompiledStepper:
             flags,
             iterate,
             self.counts,
+            self.work,
+            self.blocks,
         )
         if self.modified and self.have_factors[0] and not had:
             self.factor_key = self.key

@@ -169,6 +169,8 @@ def newton_kernel(
     in_contact: BoolArray,
     iterate_contact: BoolArray,
     counts: NDArray[np.int64],
+    work: FloatArray,
+    blocks: FloatArray,
 ) -> bool:
     """One step of ``h`` s from (q, v, a, g) on the free DOFs ``free_idx`` (of the node-major
     DOFs, 6 n) to (qn, vn, an, gn) on the same DOFs.
@@ -178,6 +180,7 @@ def newton_kernel(
     factorisations); the contact state of the last iterate goes to ``iterate_contact`` and that
     of the corrected end state to ``normal``, ``gap``, ``in_contact``. With ``reuse`` the
     factors in ``factors``/``W`` are kept between calls (``have_factors[0]`` says they hold).
+    ``work`` (5, 6 n) and ``blocks`` (4, n, 6, 6) are workspaces, zeros before the first call.
     """
     am, af, be, ga = scheme[0], scheme[1], scheme[2], scheme[3]
     n_node = JD.shape[0]
@@ -196,15 +199,12 @@ def newton_kernel(
         v[k] = v_free[j]
         a[k] = a_free[j]
         g[k] = g_free[j]
-    force = np.zeros((n_node, 6))
-    force_prev = np.zeros((n_node, 6))
-    dq = np.zeros((n_node, 6, 6))
-    dv = np.zeros((n_node, 6, 6))
-    da = np.zeros((n_node, 6, 6))
-    r = np.empty(n_dof)
-    dx = np.empty(n_dof)
-    mix = np.empty(n_dof)
-    TD = np.empty_like(JD)
+    # workspaces kept by the caller: the tangent blocks must start as zeros (the loads reset
+    # only the entries they write), the rest is overwritten before it is read
+    r, dx, mix = work[0], work[1], work[2]
+    force = work[3, :n_dof].reshape((n_node, 6))
+    force_prev = work[4, :n_dof].reshape((n_node, 6))
+    dq, dv, da, TD = blocks[0], blocks[1], blocks[2], blocks[3]
     c_a = 1.0 / (be * h * h)
     c_b = (0.5 - be) / be
     c_v = ga / (be * h)
