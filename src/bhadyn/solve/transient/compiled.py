@@ -107,6 +107,12 @@ class CompiledStepper:
         self.factored_contact = np.zeros(n_node, dtype=bool)
         self.factor_key: tuple[float, float] | None = None
         self.act_idx = np.flatnonzero(self.active)
+        idx = self.act_idx
+        contiguous = idx.size > 0 and bool(np.all(np.diff(idx) == 1))
+        # a slice when the contact nodes are a contiguous run (cheaper than fancy indexing)
+        self.act_slice: slice | NDArray[np.int64] = (
+            slice(int(idx[0]), int(idx[-1]) + 1) if contiguous else idx
+        )
         self._no_force = np.zeros((self.act_idx.size, 4))
         self.counts = np.zeros(2, dtype=np.int64)
         self.work = np.zeros((5, n_dof))
@@ -151,8 +157,10 @@ class CompiledStepper:
         self, normal: FloatArray, gap: FloatArray, flags: NDArray[np.bool_]
     ) -> ContactForces:
         """The contact state on the contact nodes (the forces themselves are not kept)."""
-        act = self.act_idx
-        return ContactForces(self._no_force, normal[act], gap[act], flags[act], None, None)
+        act = self.act_slice
+        return ContactForces(
+            self._no_force, normal[act].copy(), gap[act].copy(), flags[act].copy(), None, None
+        )
 
     def attempt(self, state: State, h: float) -> Attempt:
         """One step of ``h`` s from ``state`` (as :meth:`NewtonStepper.attempt`)."""
