@@ -239,11 +239,17 @@ def test_classify_missing_file_exits_2(runner, tmp_path):
 def test_classify_result_agrees_with_the_run_summary(runner, short_run):
     result, summary = short_run
     out = run_json(runner, "classify", str(result), "--json")["results"]
-    # The same steady window as summary.json: the same positions, states and measures.
+    # The same steady window as summary.json: the same positions, states and measures (to
+    # the float32 precision result.nc stores them in, docs/outputs.md).
     assert [r["s_m"] for r in out] == [p["s_m"] for p in summary["positions"]]
     for r, p in zip(out, summary["positions"], strict=True):
         assert r["state"] == p["state"]
-        assert r["measures"] == p["measures"]
+        assert r["measures"].keys() == p["measures"].keys()
+        for key, value in p["measures"].items():
+            if isinstance(value, float):
+                assert r["measures"][key] == pytest.approx(value, rel=1e-5, abs=1e-9), key
+            else:
+                assert r["measures"][key] == value, key
     (one,) = run_json(runner, "classify", str(result), "--position", "1.0", "--json")["results"]
     assert one == out[-1]
     text = runner.invoke(app, ["classify", str(result), "--position", "1.0"])

@@ -171,7 +171,13 @@ def test_damped_run_without_rotation_settles_on_static_solution() -> None:
     # that 3 s suffice; friction stays on (μ = 0.2) and the start is off-equilibrium: straight
     # in y (the string drops onto the wall) and bowed 0.5 mm sideways, so the contact nodes
     # slide along the wall back to the bottom.
-    model = _rig("damping.alpha=20", "operation.rpm=0", "eccentricity.magnitude=0")
+    # Full Newton: its last increment is below the tolerance and its error far below (quadratic
+    # convergence), so the settled state is exact to the tolerances below. Modified Newton (the
+    # default) converges linearly: its states carry an error of the order of the Newton
+    # tolerance (1e-6 of the clearance per step), which shows as a velocity floor, checked last.
+    model = _rig(
+        "damping.alpha=20", "operation.rpm=0", "eccentricity.magnitude=0", "solver.newton=full"
+    )
     system = build_system(model)
     static = solve_static(system)
     q0 = np.zeros(system.n_dof)
@@ -194,6 +200,14 @@ def test_damped_run_without_rotation_settles_on_static_solution() -> None:
     assert_allclose(
         sol.contact_force[-1], static.side_force, rtol=0, atol=1e-6 * static.side_force.max()
     )
+    modified = simulate(
+        build_system(model.model_copy(update={"solver": model.solver.model_copy(
+            update={"newton": "modified"})})),
+        duration=3.0, q0=q0, output_interval=0.01,
+    )
+    Qm, Vm = _full_states(modified)
+    assert_allclose(Qm[-1][lateral], static.q[lateral], rtol=0, atol=2e-5 * clearance)
+    assert np.abs(Vm[-1]).max() < 1e-4  # the Newton tolerance's floor: 1e-6 c / dt ≈ 1e-4
 
 
 # ----- friction climb angle ------------------------------------------------------------------

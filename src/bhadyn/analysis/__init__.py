@@ -17,10 +17,12 @@ from bhadyn.analysis.metrics import (
     TrajectoryMetrics,
     trajectory_metrics,
 )
+from bhadyn.analysis.static_state import is_positive_definite, static_problem
 from bhadyn.analysis.summary import (
     POSITION_METRICS,
     minimum_duration,
     position_summary,
+    run_problems,
     steady_start,
     steady_window_problem,
     summarize,
@@ -44,9 +46,12 @@ __all__ = [
     "Verdict",
     "classify",
     "classify_trajectory",
+    "is_positive_definite",
     "minimum_duration",
     "position_summary",
     "position_verdict",
+    "run_problems",
+    "static_problem",
     "steady_start",
     "steady_window_problem",
     "summarize",

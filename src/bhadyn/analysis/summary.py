@@ -43,6 +43,7 @@ __all__ = [
     "POSITION_METRICS",
     "minimum_duration",
     "position_summary",
+    "run_problems",
     "steady_start",
     "steady_window_problem",
     "summarize",
@@ -148,6 +149,47 @@ def steady_window_problem(model: BHAModel, t_end: float, samples: int | None = N
     return None
 
 
+def run_problems(model: BHAModel, t_end: float) -> list[tuple[str, Any, str]]:
+    """Why a run of ``model`` for ``t_end`` s would not give a summary, before it starts: each
+    problem as (field or option, value, what is allowed); empty when the run is fine.
+
+    A run needs a finite duration > 0 s, at least one measuring position, an output interval
+    (s) no longer than the run and a steady window that holds one revolution and
+    :data:`~bhadyn.analysis.metrics.MIN_SAMPLES` output samples
+    (:func:`steady_window_problem`; its problem is named ``window``).
+    """
+    if not math.isfinite(t_end) or t_end <= 0:
+        return [("duration", t_end, "allowed: a finite simulated time > 0 s")]
+    out: list[tuple[str, Any, str]] = []
+    if not model.numerics.measuring_positions:
+        out.append(
+            (
+                "numerics.measuring_positions",
+                [],
+                "a run needs at least one measuring position to measure; allowed: one or "
+                f"more positions, 0 to {model.length:g} m from the bit",
+            )
+        )
+    interval = model.solver.output_interval
+    if interval > t_end:
+        out.append(
+            (
+                "solver.output_interval",
+                interval,
+                f"longer than the run of {t_end:.4g} s, which would store no state but the "
+                f"first and the last; allowed: at most {t_end / MIN_SAMPLES:.4g} s "
+                f"({MIN_SAMPLES} samples)",
+            )
+        )
+        return out
+    span = t_end - steady_start(model)
+    samples = int(span / interval) + 1 if span > 0 else 0
+    problem = steady_window_problem(model, t_end, samples)
+    if problem is not None:
+        out.append(("window", None, problem))
+    return out
+
+
 def _samples_from(t: NDArray[np.float64], start: float) -> int:
     if t.size == 0:
         return 0
@@ -236,21 +278,35 @@ def position_summary(
 
     The steady window's metrics are the top-level keys of :data:`POSITION_METRICS`, the whole
     run's the same keys in ``whole_run``; None where a window gives no metrics (an empty or too
-    short steady window, no clearance, or fewer than ``MIN_SAMPLES`` samples in the run).
+    short steady window, no clearance, or fewer than ``MIN_SAMPLES`` samples in the run), and
+    then ``note`` says why unless the steady window's own note does (``note`` is None
+    otherwise).
     ``window`` is :func:`windows` of ``sol`` (computed when not given); this function does
     not warn, :func:`summarize` does.
     """
     window = window if window is not None else windows(sol)
-    t, x, y = sol.trajectory(s)
-    node = nearest_node(sol.s, s)
-    clearance = float(sol.clearance[node])
-    rpm = max(sol.model.operation.rpm, 1e-9)
-    contact = sol.contact_force[:, node] > 0
-    out: dict[str, Any] = {"s_m": float(s), "clearance_mm": clearance * 1e3}
+    out: dict[str, Any] = {"s_m": float(s), "clearance_mm": None}
     out.update(_absent())
     out["whole_run"] = _absent()
-    if clearance <= 0 or t.size < MIN_SAMPLES:
+    out["note"] = None
+    if sol.s.size == 0 or sol.t.size < MIN_SAMPLES or np.ndim(sol.u) != 3:
+        out["note"] = (
+            f"the run stored {sol.t.size} output sample(s) (status {sol.status.name}); at "
+            f"least {MIN_SAMPLES} are needed to measure"
+        )
         return out
+    node = nearest_node(sol.s, s)
+    clearance = float(sol.clearance[node])
+    out["clearance_mm"] = clearance * 1e3
+    if clearance <= 0:
+        out["note"] = (
+            "no clearance at this position (a full-gauge section holds it on the wall): "
+            "nothing moves to measure"
+        )
+        return out
+    t, x, y = sol.trajectory(s)
+    rpm = max(sol.model.operation.rpm, 1e-9)
+    contact = sol.contact_force[:, node] > 0
     t0 = float(t[0])
     out["whole_run"] = _measure(
         t, x, y, clearance=clearance, rpm=rpm, transient=0.0, contact=contact
@@ -267,8 +323,10 @@ def position_summary(
 def summarize(sol: Solution) -> dict[str, Any]:
     """``summary.json``: per-position metrics over both windows, the windows, the run's facts.
 
-    Warns (:class:`bhadyn.BhadynWarning`) when the steady window is too short to measure; its
-    metrics are then None and ``window.steady.note`` says why.
+    Warns (:class:`bhadyn.BhadynWarning`) when the steady window of a completed run is too
+    short to measure; its metrics are then None and ``window.steady.note`` says why. A run that
+    did not complete (failed, interrupted; ``status`` and ``message`` say how) gets the same
+    note without the warning; ``time_reached_s`` is its last stored time (0 without output).
     """
     from bhadyn.errors import BhadynWarning
     from bhadyn.version import __version__
@@ -276,7 +334,7 @@ def summarize(sol: Solution) -> dict[str, Any]:
     stats = sol.stats
     window = windows(sol)
     note = window["steady"]["note"]
-    if note is not None:
+    if note is not None and sol.status.name == "SUCCESS":
         warnings.warn(
             f"{sol.model.name}: {note}. The steady-window metrics are reported as absent "
             "(None), the whole-run ones (from rest, t = 0) are still reported; run longer "
@@ -294,6 +352,7 @@ def summarize(sol: Solution) -> dict[str, Any]:
         "bhadyn_version": __version__,
         "status": sol.status.name,
         "message": sol.message,
+        "time_reached_s": float(sol.t[-1]) if sol.t.size else 0.0,
         "rpm": sol.model.operation.rpm,
         "wob_N": sol.model.operation.wob,
         "friction": sol.model.wellbore.friction,

@@ -16,7 +16,10 @@ import typer
 
 from bhadyn.cli.calibrate import calibrate
 from bhadyn.cli.classify import classify
+from bhadyn.cli.common import guarded
 from bhadyn.cli.inspection import check, modes, static
+from bhadyn.cli.map import map_
+from bhadyn.cli.report import report
 from bhadyn.cli.run import run
 from bhadyn.cli.scale import scale
 from bhadyn.cli.study import study
@@ -31,7 +34,9 @@ app = typer.Typer(
 )
 
 for _command in (check, static, modes, run, classify, scale, study, calibrate):
-    app.command()(_command)
+    app.command()(guarded(_command))  # no traceback reaches the user (cli.common.guarded)
+app.command(name="map")(guarded(map_))
+app.command()(guarded(report))
 
 
 def main() -> None:  # pragma: no cover

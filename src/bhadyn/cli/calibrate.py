@@ -15,8 +15,11 @@ from bhadyn.cli.common import (
     SchedulerOpt,
     SetOpt,
     WorkersOpt,
+    check_executor,
+    check_out,
     console,
     err_console,
+    escape,
     fail,
     print_json,
 )
@@ -81,26 +84,32 @@ def calibrate(
     from bhadyn.studies import CalibrationError, StudyError, StudyEvent
     from bhadyn.studies import calibrate as run_calibration
 
+    check_out(out)
+    check_executor(workers, scheduler)
+
     def progress(ev: StudyEvent) -> None:
         if quiet or as_json:
             return
         if ev.kind == "planned" and ev.total:
             err_console.print(f"batch of {ev.total} case(s)", highlight=False)
 
+    from bhadyn.io import folder_lock
+
     try:
-        res = run_calibration(
-            target,
-            fit,
-            out,
-            model=model,
-            overrides=set_ or [],
-            workers=workers,
-            scheduler=scheduler,
-            max_iterations=max_iterations,
-            loss=loss,
-            starts=starts,
-            callback=progress,
-        )
+        with folder_lock(out):  # a second calibration into --out refuses (exit 2)
+            res = run_calibration(
+                target,
+                fit,
+                out,
+                model=model,
+                overrides=set_ or [],
+                workers=workers,
+                scheduler=scheduler,
+                max_iterations=max_iterations,
+                loss=loss,
+                starts=starts,
+                callback=progress,
+            )
     except (CalibrationError, StudyError, ModelError) as exc:
         raise fail(str(exc), INPUT_ERROR) from None
     if as_json:
@@ -112,7 +121,7 @@ def calibrate(
 def _print_calibration(res: CalibrationResult, out: Path) -> None:
     """The fitted values (SI) with standard errors and bounds, the residuals (mm) in the fitted
     window and the mean relative error per window."""
-    table = Table(title=f"calibrated on {res.target.name}")
+    table = Table(title=escape(f"calibrated on {res.target.name}"))
     for col in ("parameter", "value (SI)", "std error", "bounds"):
         table.add_column(col, justify="right")
     for p in res.parameters:

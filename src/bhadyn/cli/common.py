@@ -1,20 +1,31 @@
 """What the commands share: the consoles, the common options, loading a model with ``--set``,
-errors and exit codes, JSON on stdout, figures and the progress bar.
+errors and exit codes, JSON on stdout, figures, signals and the progress bar.
 
-Exit codes: 0 success, 1 a failed computation (solver, run or case), 2 bad input (a model
-value, a file, an option), with a message on stderr naming the field, the value and what is
-allowed.
+Exit codes: 0 success, 1 a failed computation (solver, run or case; what was computed is
+kept), 2 bad input (a model value, a file, an option), with a message on stderr naming the
+field, the value and what is allowed; 130 and 143 an interruption by SIGINT (Ctrl-C) and
+SIGTERM. :func:`guarded` wraps every command so that no exception reaches the user as a
+traceback (``BHADYN_DEBUG=1`` shows it for an unexpected one). Messages are printed without
+rich markup, so that text such as ``[length]`` is shown as written.
 """
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import json
+import os
+import signal
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Annotated, Any
+from types import FrameType
+from typing import Annotated, Any, TypeVar
 
+import click
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import (
     BarColumn,
     Progress,
@@ -28,6 +39,16 @@ from bhadyn.model import BHAModel, ModelError, load_model
 
 __all__ = [
     "INPUT_ERROR",
+    "SOLVER_FAILURE",
+    "Interrupted",
+    "StopSignals",
+    "check_executor",
+    "check_figure",
+    "check_out",
+    "escape",
+    "guarded",
+    "interrupt_exit_code",
+    "signals_interrupt",
     "JsonOpt",
     "ModelArg",
     "SchedulerOpt",
@@ -44,6 +65,8 @@ __all__ = [
 
 INPUT_ERROR = 2
 """Exit code of bad input (a model value, a file, an option); a failed computation exits 1."""
+SOLVER_FAILURE = 1
+"""Exit code of a failed computation (what was computed is kept)."""
 
 console = Console()
 """Human-readable output (stdout)."""
@@ -78,15 +101,177 @@ def load_or_exit(model: Path | str | None, sets: list[str] | None) -> BHAModel:
     try:
         return load_model(model, sets or [])
     except ModelError as exc:
-        err_console.print(f"[bold red]error:[/] {exc}", highlight=False)
-        raise typer.Exit(INPUT_ERROR) from None
+        raise fail(str(exc), INPUT_ERROR) from None
 
 
 def fail(message: str, code: int = 1) -> typer.Exit:
-    """Print ``message`` as an error on stderr; the exit to raise (code 1: a failed
-    computation, 2: bad input)."""
-    err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+    """Print ``message`` as an error on stderr, as written (no markup); the exit to raise
+    (code 1: a failed computation, 2: bad input)."""
+    err_console.print(f"[bold red]error:[/] {escape(message)}", highlight=False)
     return typer.Exit(code)
+
+
+def check_out(path: Path, option: str = "--out") -> None:
+    """Exit 2 before any work when the output folder ``path`` cannot be written."""
+    from bhadyn.io import OutputPathError, check_output_dir
+
+    try:
+        check_output_dir(path, option)
+    except OutputPathError as exc:
+        raise fail(str(exc), INPUT_ERROR) from None
+
+
+def check_figure(path: Path | None, option: str = "--plot") -> None:
+    """Exit 2 before any work when the figure path ``path`` (if any) cannot be written."""
+    from bhadyn.io import OutputPathError, check_figure_path
+
+    if path is None:
+        return
+    try:
+        check_figure_path(path, option)
+    except OutputPathError as exc:
+        raise fail(str(exc), INPUT_ERROR) from None
+
+
+def check_executor(workers: int | None, scheduler: str | None, shared_dir: bool = False) -> None:
+    """Exit 2 for executor options that would be ignored: ``--workers`` (local processes)
+    beside ``--scheduler`` (a Dask cluster), or ``--shared-dir`` without ``--scheduler``."""
+    if scheduler is not None and workers is not None:
+        raise fail(
+            f"--workers {workers} and --scheduler {scheduler}: give one, not both (the cases "
+            "run on the Dask cluster's workers, or in --workers local processes)",
+            INPUT_ERROR,
+        )
+    if shared_dir and scheduler is None:
+        raise fail(
+            "--shared-dir applies to Dask workers only; allowed: with --scheduler "
+            "tcp://HOST:PORT",
+            INPUT_ERROR,
+        )
+
+
+class Interrupted(KeyboardInterrupt):
+    """A signal (SIGTERM) turned into an interruption; ``signum`` says which."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def interrupt_exit_code(exc: BaseException) -> int:
+    """128 + the signal's number: 130 for SIGINT (Ctrl-C), 143 for SIGTERM."""
+    return 128 + int(getattr(exc, "signum", signal.SIGINT))
+
+
+def _install(handler: Callable[[int, FrameType | None], None]) -> dict[int, Any]:
+    """Install ``handler`` for SIGINT and SIGTERM (in the main thread only); the old ones."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+
+@contextlib.contextmanager
+def signals_interrupt() -> Iterator[None]:
+    """SIGTERM interrupts the block as Ctrl-C does (an :class:`Interrupted`)."""
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        raise Interrupted(signum)
+
+    old = _install(handler)
+    try:
+        yield
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
+
+
+class StopSignals:
+    """While active (a context), SIGINT and SIGTERM ask a run to stop at the end of its step:
+    the instance is the run's ``stop`` callable, and ``signum`` the signal received. A second
+    signal interrupts at once (:class:`Interrupted`)."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def __call__(self) -> bool:
+        return self.signum is not None
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        if self.signum is not None:
+            raise Interrupted(signum)
+        self.signum = signum
+
+    def __enter__(self) -> StopSignals:
+        self._old = _install(self._handle)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for sig, h in self._old.items():
+            signal.signal(sig, h)
+
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def guarded(command: F) -> F:
+    """``command`` with every exception turned into a message and an exit code: 2 for bad
+    input (a model, a file, an option, a busy folder), 1 for a failed computation, 130/143 for
+    an interruption. ``BHADYN_DEBUG=1`` re-raises an unexpected exception (a bug)."""
+
+    @functools.wraps(command)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return command(*args, **kwargs)
+        except (typer.Exit, click.exceptions.Exit, click.ClickException, click.Abort):
+            raise
+        except KeyboardInterrupt as exc:
+            name = signal.Signals(interrupt_exit_code(exc) - 128).name
+            raise fail(f"interrupted by {name}", interrupt_exit_code(exc)) from None
+        except Exception as exc:  # noqa: BLE001 - the one place a command's errors end
+            code = _exit_code(exc)
+            if code == SOLVER_FAILURE and os.environ.get("BHADYN_DEBUG"):
+                raise
+            raise fail(_error_text(exc, code), code) from None
+
+    return wrapper  # type: ignore[return-value]
+
+
+def _exit_code(exc: Exception) -> int:
+    """2 for the errors a user causes (bad model, study, file, option, busy folder), else 1."""
+    from bhadyn.io import FolderBusyError, OutputPathError, ResultFileError
+    from bhadyn.model import UnitError
+    from bhadyn.studies import CalibrationError, StudyError
+
+    user = (
+        ModelError,
+        UnitError,
+        StudyError,
+        CalibrationError,
+        OutputPathError,
+        ResultFileError,
+        FolderBusyError,
+    )
+    return INPUT_ERROR if isinstance(exc, user) else SOLVER_FAILURE
+
+
+def _error_text(exc: Exception, code: int) -> str:
+    from bhadyn.solve import SolverError
+
+    if code == INPUT_ERROR:
+        return str(exc)
+    if isinstance(exc, SolverError):
+        return f"the computation failed: {exc}"
+    if isinstance(exc, OSError):
+        return f"cannot read or write a file: {exc}"
+    if isinstance(exc, MemoryError):
+        return "out of memory: the model is too large for this machine (fewer elements?)"
+    return (
+        f"the computation failed: {type(exc).__name__}: {exc} (set BHADYN_DEBUG=1 to see "
+        "where)"
+    )
 
 
 def print_json(obj: Any) -> None:
@@ -95,9 +280,10 @@ def print_json(obj: Any) -> None:
 
 
 def save_figure(fig: Any, path: Path) -> None:
-    """Save a matplotlib figure at 130 dpi, making the folder if needed."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
+    """Save a matplotlib figure at 130 dpi, atomically, making the folder if needed."""
+    from bhadyn.io import save_figure as save
+
+    save(fig, path, 130)
 
 
 def progress_bar(quiet: bool) -> Progress:

@@ -3,6 +3,7 @@ against the wall and its natural modes, printed as tables (SI units) or as JSON.
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -11,10 +12,13 @@ import typer
 from rich.table import Table
 
 from bhadyn.cli.common import (
+    INPUT_ERROR,
     JsonOpt,
     ModelArg,
     SetOpt,
+    check_figure,
     console,
+    escape,
     fail,
     load_or_exit,
     print_json,
@@ -22,7 +26,10 @@ from bhadyn.cli.common import (
 )
 from bhadyn.model import derived_numbers, dump_toml
 
-__all__ = ["check", "modes", "static"]
+__all__ = ["MAX_RPM", "check", "modes", "static"]
+
+#: Fastest rotary speed ``modes --rpm`` takes, r/min (as ``operation.rpm``).
+MAX_RPM = 1e5
 
 
 def check(model: ModelArg = None, set_: SetOpt = None, as_json: JsonOpt = False) -> None:
@@ -32,7 +39,7 @@ def check(model: ModelArg = None, set_: SetOpt = None, as_json: JsonOpt = False)
     if as_json:
         print_json({"model": m.model_dump(mode="json"), "derived": derived})
         return
-    console.print(f"[bold]model {m.name}[/] — valid; resolved in SI:\n")
+    console.print(f"[bold]model {escape(m.name)}[/] — valid; resolved in SI:\n")
     sys.stdout.write(dump_toml(m) + "\n")
     table = Table(title="derived numbers (SI)")
     for col in ("section", "kind", "length m", "mass kg", "EI N·m²", "clearance mm", "w_b N/m"):
@@ -69,13 +76,17 @@ def static(
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
 ) -> None:
     """Static equilibrium against the wall: shape, contact intervals, side forces, reactions."""
+    from bhadyn.analysis import static_problem
     from bhadyn.solve import SolverError, solve_static
 
+    check_figure(plot)
     m = load_or_exit(model, set_)
     try:
         res = solve_static(m)
     except SolverError as exc:
         raise fail(str(exc)) from None
+    if (problem := static_problem(res)) is not None:
+        raise fail(f"static solve: {problem}")
     if plot is not None:
         from bhadyn.plot import plot_static
 
@@ -83,7 +94,9 @@ def static(
     if as_json:
         print_json(res.to_dict())
         return
-    console.print(f"[bold]{m.name}[/]: static equilibrium in {res.iterations} Newton iterations")
+    console.print(
+        f"[bold]{escape(m.name)}[/]: static equilibrium in {res.iterations} Newton iterations"
+    )
     if res.contact_intervals:
         ivs = ", ".join(f"{a:.3f}–{b:.3f} m" for a, b in res.contact_intervals)
         console.print(f"in contact with the wall: {ivs} (from the bit)")
@@ -121,6 +134,14 @@ def modes(
     """Natural frequencies, mode types, whirl directions and critical speeds."""
     from bhadyn.solve import SolverError, solve_modes
 
+    for r in rpm or []:
+        if not (math.isfinite(r) and 0 <= r <= MAX_RPM):
+            raise fail(
+                f"--rpm {r:g}: allowed: a finite rotary speed from 0 to {MAX_RPM:g} r/min "
+                "(the direction of turning is fixed: clockwise seen from the surface)",
+                INPUT_ERROR,
+            )
+    check_figure(plot)
     m = load_or_exit(model, set_)
     try:
         res = solve_modes(m, wall=not no_wall, rpms=rpm, count=count)
@@ -135,7 +156,7 @@ def modes(
     if as_json:
         print_json(res.to_dict())
         return
-    table = Table(title=f"{m.name}: modes ({'without' if no_wall else 'with'} the wall)")
+    table = Table(title=escape(f"{m.name}: modes ({'without' if no_wall else 'with'} the wall)"))
     for col in ("r/min", "#", "frequency Hz", "type", "whirl", "stable"):
         table.add_column(col, justify="right")
     for r in res.rpms:

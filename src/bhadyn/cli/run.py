@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -11,16 +12,21 @@ from rich.table import Table
 
 from bhadyn.cli.common import (
     INPUT_ERROR,
+    SOLVER_FAILURE,
     JsonOpt,
     ModelArg,
     SetOpt,
+    StopSignals,
+    check_out,
     console,
     err_console,
+    escape,
     fail,
     load_or_exit,
     print_json,
     progress_bar,
 )
+from bhadyn.cli.report import ReportOpt, report_beside
 from bhadyn.model import BHAModel
 
 __all__ = ["run"]
@@ -38,19 +44,37 @@ def run(
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("bhadyn-out"),
     as_json: JsonOpt = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    report: ReportOpt = False,
 ) -> None:
     """Simulate the model in time (default: the laboratory rig's base case) and write
-    result.nc, summary.json, trajectories.png and timeseries.png into --out."""
+    result.nc, summary.json, trajectories.png and timeseries.png into --out.
+
+    Ctrl-C (or SIGTERM) stops at the end of the step and writes what was computed (exit 130,
+    143); a failed run keeps its states so far (exit 1)."""
     from bhadyn.analysis import minimum_duration, steady_window_problem
     from bhadyn.solve import duration_of
     from bhadyn.studies import run_job
 
+    if duration is not None and revolutions is not None:
+        raise fail(
+            f"--duration {duration:g} and --revolutions {revolutions:g}: give one, not both "
+            "(--duration: the simulated time, s; --revolutions: the turns after the ramp)",
+            INPUT_ERROR,
+        )
+    check_out(out)
     sets = list(set_ or [])
     if revolutions is not None:
         sets.append(f"solver.revolutions={revolutions}")
     m = load_or_exit(model, sets)
+    if revolutions is not None and m.operation.rpm <= 0:
+        raise fail(
+            f"--revolutions {revolutions:g}: the string does not turn (operation.rpm = 0), so "
+            "revolutions set no duration; allowed: --duration S",
+            INPUT_ERROR,
+        )
     t_end = duration if duration is not None else duration_of(m)
-    # An error before the run rather than a steady window without metrics after it.
+    # An error before the run rather than a run that cannot be summarised after it.
+    _refuse_unmeasurable(m, t_end, given=duration is not None)
     problem = steady_window_problem(m, t_end)
     if problem is not None:
         more = (
@@ -64,20 +88,49 @@ def run(
             "window.transient_revolutions=N (or a shorter operation.ramp_time).",
             INPUT_ERROR,
         )
+    stop = StopSignals()
     with progress_bar(quiet or as_json) as bar:
         task = bar.add_task("simulating", total=t_end, sim=f"0/{t_end:.3g} s")
 
         def progress(t: float, total: float, steps: int) -> None:
             bar.update(task, completed=t, sim=f"{t:.3g}/{total:.3g} s simulated")
 
-        summary = run_job(m, out, duration=t_end, callback=progress)
+        with stop:  # Ctrl-C, SIGTERM: end at the step, keep what was computed
+            summary = run_job(m, out, duration=t_end, callback=progress, stop=stop)
     if as_json:
         print_json(summary)
     else:
         _print_summary(m, summary, out)
-    if summary["status"] != "SUCCESS":
-        err_console.print(f"[bold red]run failed:[/] {summary['message']}")
-        raise typer.Exit(1)
+    if report:
+        report_beside(out, model=model, overrides=sets, quiet=as_json)
+    _exit_unless_complete(summary, stop.signum, out)
+
+
+def _refuse_unmeasurable(m: BHAModel, t_end: float, given: bool) -> None:
+    """Exit 2 when a run of ``t_end`` s of ``m`` could not be summarised (other than by a
+    too-short steady window, which ``run`` explains itself)."""
+    from bhadyn.analysis import run_problems
+
+    problems = [p for p in run_problems(m, t_end) if p[0] != "window"]
+    if problems:
+        where = {"duration": "--duration" if given else "the run's duration (solver)"}
+        raise fail(
+            "; ".join(f"{where.get(k, k)}: {v!r} — {msg}" for k, v, msg in problems),
+            INPUT_ERROR,
+        )
+
+
+def _exit_unless_complete(summary: dict[str, Any], signum: int | None, out: Path) -> None:
+    """Exit 128 + ``signum`` for an interrupted run, 1 for a failed one (saying what was kept
+    in ``out``), nothing for a completed one."""
+    status = summary["status"]
+    if status == "SUCCESS":
+        return
+    kept = f"what was computed to t = {summary.get('time_reached_s', 0.0):.4g} s is in {out}/"
+    if status == "INTERRUPTED" and signum is not None:
+        name = signal.Signals(signum).name
+        raise fail(f"interrupted by {name}: {summary['message']}; {kept}", 128 + signum)
+    raise fail(f"run failed ({status}): {summary['message']}; {kept}", SOLVER_FAILURE)
 
 
 def _num(value: Any, fmt: str = ".3f") -> str:
@@ -87,8 +140,10 @@ def _num(value: Any, fmt: str = ".3f") -> str:
 def _print_summary(m: BHAModel, summary: dict[str, Any], out: Path) -> None:
     """The per-position table of ``summary``, its windows (s) and the run's statistics."""
     table = Table(
-        title=f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, "
-        f"μ {m.wellbore.friction:g}"
+        title=escape(
+            f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, "
+            f"μ {m.wellbore.friction:g}"
+        )
     )
     cols = ("s m", "X mm", "Y mm", "x̄ mm", "ȳ mm", "contact", "whirl", "state")
     for col in (*cols, "X whole", "Y whole"):
@@ -121,8 +176,8 @@ def _print_summary(m: BHAModel, summary: dict[str, Any], out: Path) -> None:
         f"'whole': from rest, t = 0 to {summary['window']['whole_run']['end_s']:.4g} s",
         highlight=False,
     )
-    if st.get("note"):
-        err_console.print(f"[bold yellow]warning:[/] {st['note']}", highlight=False)
+    if st.get("note") and summary["status"] == "SUCCESS":
+        err_console.print(f"[bold yellow]warning:[/] {escape(st['note'])}", highlight=False)
     console.print(
         f"{summary['steps']} steps, {summary['newton_iterations']} Newton iterations, "
         f"{summary['simulated_time_s']:.3g} s simulated in {summary['wall_time_s']:.3g} s; "

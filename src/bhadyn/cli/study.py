@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -16,12 +17,18 @@ from bhadyn.cli.common import (
     SchedulerOpt,
     SetOpt,
     WorkersOpt,
+    check_executor,
+    check_out,
     console,
     err_console,
+    escape,
     fail,
+    interrupt_exit_code,
     print_json,
     progress_bar,
+    signals_interrupt,
 )
+from bhadyn.cli.report import ReportOpt, report_beside
 from bhadyn.model import ModelError, reference_for
 
 if TYPE_CHECKING:
@@ -55,6 +62,7 @@ def study(
     ] = False,
     as_json: JsonOpt = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    report: ReportOpt = False,
 ) -> None:
     """Parameter study: the cases of a grid in parallel (or on a Dask cluster), resumable,
     with summary.csv and figures per study; `positions` is set beside the published reference
@@ -67,7 +75,9 @@ def study(
         raise fail(str(exc), INPUT_ERROR) from None
     if out is None:
         out = Path("bhadyn-study") if name == "all" else Path("bhadyn-study") / studies[0].name
-    with progress_bar(quiet or as_json) as bar:
+    check_out(out)
+    check_executor(workers, scheduler, shared_dir)
+    with progress_bar(quiet or as_json) as bar, signals_interrupt():
         task: list[TaskID] = []
 
         def progress(ev: StudyEvent) -> None:
@@ -80,7 +90,7 @@ def study(
             mark = "[red]failed[/]" if ev.kind == "failed" else "done"
             bar.update(task[0], completed=ev.done, sim=f"{ev.done}/{ev.total} ({ev.case} {mark})")
 
-        try:
+        try:  # Ctrl-C and SIGTERM end the pool; the finished cases stay for a resume
             results = run_studies(
                 studies,
                 out,
@@ -97,6 +107,14 @@ def study(
             raise fail(str(exc), INPUT_ERROR) from None
         except StudyError as exc:
             raise fail(str(exc), INPUT_ERROR) from None
+        except KeyboardInterrupt as exc:
+            raise fail(
+                f"interrupted by {signal.Signals(interrupt_exit_code(exc) - 128).name}: the "
+                f"cases finished so far are kept in {out}; the same command resumes",
+                interrupt_exit_code(exc),
+            ) from None
+    if report:
+        report_beside(out, model=model, overrides=set_ or [], quiet=as_json)
     if as_json:
         print_json({"studies": [r.to_dict() for r in results]})
     else:
@@ -105,7 +123,10 @@ def study(
     failed = [(r.study.name, c) for r in results for c in r.failed]
     for sname, c in failed:
         why = c.error.splitlines()[0] if c.error else (c.summary or {}).get("message", "")
-        err_console.print(f"[bold red]case {sname}/{c.case.id} failed:[/] {why}", highlight=False)
+        err_console.print(
+            f"[bold red]case {escape(sname)}/{c.case.id} failed:[/] {escape(why)}",
+            highlight=False,
+        )
     if failed:
         raise typer.Exit(1)
 
@@ -114,7 +135,7 @@ def _print_study(res: StudyResult) -> None:
     """The case table of one study's result, the reference table of a study without axes
     (the positions study) and the count of cases run, skipped and copied."""
     st = res.study
-    table = Table(title=f"{st.name}: {st.title}")
+    table = Table(title=escape(f"{st.name}: {st.title}"))
     for col in ("case", *st.axis_paths, "s m", "X mm", "Y mm", "contact", "whirl", "state"):
         table.add_column(col, justify="right")
     for r in res.rows:

@@ -1,89 +1,191 @@
 """Result files: a :class:`~bhadyn.solve.Solution` as an xarray Dataset / NetCDF file.
 
-The file (``result.nc``, written with h5netcdf) holds every node's DOFs at the output times
-(``u``: ux, uy, uz, θx, θy, θz with θz the total section rotation), the velocities, the wall
-normal force per node, the measuring positions' x, y, radial gap, contact force and whirl angle,
-and as attributes the fully resolved model (TOML), the package version, the solver settings
-and the run's status. Units are CF-style ``units`` attributes. All values SI.
+The file (``result.nc``, written with h5netcdf, compressed with shuffle + zlib and
+checksummed) holds the node DOFs at the output times (``u``: ux, uy, uz, θx, θy, θz), the
+velocities ``v``, the wall normal force per node, the measuring positions' x, y, radial gap,
+contact force and whirl angle, and as attributes the fully resolved model (TOML), the package
+version, the solver settings and the run's status. Units are CF-style ``units`` attributes.
+All values SI.
+
+Which nodes and how precisely is the model's ``output`` section (:class:`bhadyn.model.Output`):
+by default the nodes the measuring positions are read from; ``u``, the wall force and the
+times always in float64 (what the summary, ``bhadyn classify`` and the figures read, so that
+they agree with the run to the last digit), the velocities and the measuring positions'
+series in float32 unless ``output.precision = "double"``. ``node`` numbers the stored nodes
+in the run's mesh. Files of older versions (every node, uncompressed float64) load as before.
 """
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bhadyn.fe import interpolate_lateral
-from bhadyn.model import nearest_node
+from bhadyn.model import BHAModel, build_mesh, nearest_node
 from bhadyn.solve import Solution
 
 if TYPE_CHECKING:
     import xarray as xr
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 
-__all__ = ["interpolate_lateral", "to_dataset", "save_result", "load_result"]
+__all__ = [
+    "RESULT_FORMAT",
+    "ResultFileError",
+    "interpolate_lateral",
+    "load_result",
+    "position_is_stored",
+    "save_result",
+    "stored_nodes",
+    "to_dataset",
+]
 
 DOF_NAMES = ["ux", "uy", "uz", "theta_x", "theta_y", "theta_z"]
 DOF_UNITS = ["m", "m", "m", "rad", "rad", "rad"]
+#: The version of the file layout written here (attribute ``bhadyn_result_format``); files
+#: without it are the first layout: every node, float64, θz total.
+RESULT_FORMAT = 2
+#: Compression of every stored array: byte shuffle, zlib level 4, Fletcher-32 checksums (a
+#: damaged chunk fails to read instead of giving wrong numbers).
+COMPRESSION: dict[str, Any] = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True}
+#: Variables and attributes every result file has.
+REQUIRED = ("u", "v", "contact_force", "clearance", "s", "time")
+
+
+class ResultFileError(ValueError):
+    """A file that is not a readable bhadyn result: the message names it and says why."""
+
+
+def _element(s_nodes: FloatArray, s: float) -> int:
+    """The element that :func:`interpolate_lateral` reads ``s`` (m) from."""
+    return int(np.clip(np.searchsorted(s_nodes, s, side="right") - 1, 0, s_nodes.size - 2))
+
+
+def stored_nodes(model: BHAModel, s_nodes: FloatArray) -> IntArray:
+    """The mesh nodes (indices into ``s_nodes``, m) that ``model.output.nodes`` keeps: both
+    nodes of each measuring position's element, plus every node (``"all"``) or every k-th node
+    and the top (an integer k).
+
+    >>> from bhadyn.model import default_model
+    >>> m = default_model()
+    >>> stored_nodes(m, build_mesh(m).s).size
+    8
+    """
+    n = s_nodes.size
+    choice = model.output.nodes
+    if choice == "all" or n < 2:
+        return np.arange(n, dtype=np.int64)
+    keep: set[int] = set()
+    for p in model.numerics.measuring_positions:
+        e = _element(s_nodes, float(p))
+        keep.update((e, e + 1, nearest_node(s_nodes, float(p))))
+    if isinstance(choice, int):
+        keep.update(range(0, n, choice))
+        keep.add(n - 1)
+    return np.asarray(sorted(keep), dtype=np.int64)
+
+
+def position_is_stored(sol: Solution, s: float) -> bool:
+    """Whether the nodes of ``sol`` (as loaded, perhaps a subset of the mesh) give the centre
+    at ``s`` m from the bit exactly: ``s`` is a stored node, or the element that holds it is
+    stored whole."""
+    full = build_mesh(sol.model).s
+    if sol.s.size == full.size:
+        return True
+    tol = 1e-12 * max(1.0, float(full[-1]))
+
+    def stored(x: float) -> bool:
+        return bool(np.any(np.abs(sol.s - x) <= tol))
+
+    e = _element(full, s)
+    return stored(s) or (stored(full[e]) and stored(full[e + 1]))
+
+
+def _node_fields(sol: Solution) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """u, v (n_t, n_node, 6) and the contact force (n_t, n_node), empty runs included."""
+    n_t, n_node = sol.t.size, sol.s.size
+    u = np.asarray(sol.u, dtype=float).reshape(n_t, n_node, 6)
+    v = np.asarray(sol.v, dtype=float).reshape(n_t, n_node, 6)
+    fc = np.asarray(sol.contact_force, dtype=float).reshape(n_t, n_node)
+    return u, v, fc
 
 
 def to_dataset(sol: Solution) -> xr.Dataset:
-    """The solution as an ``xarray.Dataset`` with coordinates, units and provenance (SI, CF-style
-    ``units`` attributes)."""
+    """The solution as an ``xarray.Dataset`` with coordinates, units and provenance (SI,
+    CF-style ``units`` attributes), storing the nodes and precision of ``sol.model.output``."""
     import xarray as xr
 
     from bhadyn.model import dump_toml
     from bhadyn.version import __version__
 
     model = sol.model
+    u, v, fc = _node_fields(sol)
     meas = np.asarray(model.numerics.measuring_positions, dtype=float)
+    shape = (sol.t.size, meas.size)
     xs, ys, gaps, fcs = [], [], [], []
     for pos in meas:
-        x, y = interpolate_lateral(sol.s, sol.u, float(pos))
+        x, y = interpolate_lateral(sol.s, u, float(pos))
+        node = nearest_node(sol.s, float(pos))
         xs.append(x)
         ys.append(y)
-        node = nearest_node(sol.s, float(pos))
         gaps.append(np.hypot(x, y) - sol.clearance[node])
-        fcs.append(sol.contact_force[:, node])
-    shape = (sol.t.size, meas.size)
-    x_m = np.array(xs).T.reshape(shape)
-    y_m = np.array(ys).T.reshape(shape)
+        fcs.append(fc[:, node])
+
+    def per_position(values: list[FloatArray]) -> FloatArray:
+        return np.array(values, dtype=float).reshape(meas.size, sol.t.size).T.reshape(shape)
+
+    x_m, y_m = per_position(xs), per_position(ys)
+    real = np.float64 if model.output.precision == "double" else np.float32
+    keep = stored_nodes(model, sol.s)
     ds = xr.Dataset(
         {
             "u": (
                 ("time", "node", "dof"),
-                sol.u,
-                {"long_name": "node displacements and rotations"},
+                u[:, keep],
+                {"long_name": "node displacements and rotations (θz total: drive and twist)"},
             ),
-            "v": (("time", "node", "dof"), sol.v, {"long_name": "node velocities"}),
-            "contact_force": (("time", "node"), sol.contact_force, {"units": "N"}),
-            "clearance": (("node",), sol.clearance, {"units": "m"}),
-            "x": (("time", "position"), x_m, {"units": "m", "long_name": "centre x (right)"}),
-            "y": (("time", "position"), y_m, {"units": "m", "long_name": "centre y (high side)"}),
+            "v": (
+                ("time", "node", "dof"),
+                v[:, keep].astype(real),
+                {"long_name": "node velocities"},
+            ),
+            "contact_force": (("time", "node"), fc[:, keep], {"units": "N"}),
+            "clearance": (("node",), sol.clearance[keep], {"units": "m"}),
+            "x": (
+                ("time", "position"),
+                x_m.astype(real),
+                {"units": "m", "long_name": "centre x (right)"},
+            ),
+            "y": (
+                ("time", "position"),
+                y_m.astype(real),
+                {"units": "m", "long_name": "centre y (high side)"},
+            ),
             "radial_gap": (
                 ("time", "position"),
-                np.array(gaps).T.reshape(shape),
+                per_position(gaps).astype(real),
                 {"units": "m", "long_name": "r - clearance (positive: pressed into the wall)"},
             ),
             "position_contact_force": (
                 ("time", "position"),
-                np.array(fcs).T.reshape(shape),
+                per_position(fcs).astype(real),
                 {"units": "N"},
             ),
             "whirl_angle": (
                 ("time", "position"),
-                np.unwrap(np.arctan2(y_m, x_m), axis=0),
+                (np.unwrap(np.arctan2(y_m, x_m), axis=0) if sol.t.size else x_m).astype(real),
                 {"units": "rad", "long_name": "polar angle of the centre, unwrapped"},
             ),
         },
         coords={
-            "time": ("time", sol.t, {"units": "s"}),
-            "node": ("node", np.arange(sol.s.size)),
-            "s": ("node", sol.s, {"units": "m", "long_name": "distance from the bit"}),
+            "time": ("time", np.asarray(sol.t, dtype=float), {"units": "s"}),
+            "node": ("node", keep, {"long_name": "node number in the run's mesh"}),
+            "s": ("node", sol.s[keep], {"units": "m", "long_name": "distance from the bit"}),
             "dof": ("dof", DOF_NAMES),
             "dof_units": ("dof", DOF_UNITS),
             "position": ("position", meas, {"units": "m", "long_name": "measuring position"}),
@@ -91,9 +193,12 @@ def to_dataset(sol: Solution) -> xr.Dataset:
         attrs={
             "title": f"bhadyn transient run of {model.name}",
             "bhadyn_version": __version__,
+            "bhadyn_result_format": RESULT_FORMAT,
+            "mesh_nodes": int(sol.s.size),
+            "output_nodes": str(model.output.nodes or "positions"),
             "model_toml": dump_toml(model),
             "solver_settings": json.dumps(
-                {k: v for k, v in sol.stats.items() if not isinstance(v, (list, dict))}
+                {k: val for k, val in sol.stats.items() if not isinstance(val, (list, dict))}
             ),
             "status": sol.status.name,
             "message": sol.message,
@@ -105,35 +210,80 @@ def to_dataset(sol: Solution) -> xr.Dataset:
 
 
 def save_result(sol: Solution, path: str | Path) -> Path:
-    """Write ``sol`` to NetCDF (h5netcdf engine) at ``path``; returns the path written."""
+    """Write ``sol`` to NetCDF (h5netcdf engine, compressed) at ``path``, atomically (a
+    temporary file in the same folder, renamed when complete); returns the path written."""
+    from bhadyn.io.files import atomic_path
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    to_dataset(sol).to_netcdf(path, engine="h5netcdf")
+    ds = to_dataset(sol)
+    encoding = {name: dict(COMPRESSION) for name, var in ds.data_vars.items() if var.size > 0}
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
     return path
 
 
-def load_result(path: str | Path) -> Solution:
-    """Load a ``result.nc`` back into a :class:`~bhadyn.solve.Solution` (SI)."""
-    import tomllib
-
+def _open(path: Path) -> xr.Dataset:
+    """The dataset of ``path``, loaded; :class:`ResultFileError` for anything unreadable."""
     import xarray as xr
 
-    from bhadyn.model import load_model
+    if not path.exists():
+        raise ResultFileError(f"{path}: file not found")
+    if path.is_dir():
+        raise ResultFileError(f"{path}: a folder, not a result file (result.nc)")
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            return ds.load()
+    except Exception as exc:  # noqa: BLE001 - HDF5 reports damage as many exception types
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ResultFileError(
+            f"{path}: not a readable bhadyn result file (NetCDF written by bhadyn run): "
+            f"{reason}"
+        ) from None
+
+
+def load_result(path: str | Path) -> Solution:
+    """Load a ``result.nc`` back into a :class:`~bhadyn.solve.Solution` (SI).
+
+    The solution holds the stored nodes (``s`` may be a subset of the mesh: the measuring
+    positions' by default), θz total as in a run. Files of every layout load.
+
+    Raises
+    ------
+    ResultFileError
+        When the file is missing, not NetCDF, truncated, damaged, or not a bhadyn result.
+    """
+    import tomllib
+
+    from bhadyn.model import ModelError, load_model
     from bhadyn.solve import Stats, Status
 
-    with xr.open_dataset(Path(path), engine="h5netcdf") as ds:
-        ds.load()
-        model = load_model(tomllib.loads(ds.attrs["model_toml"]))
-        stats = Stats.from_mapping(json.loads(ds.attrs.get("solver_settings", "{}")))
-        return Solution(
-            model=model,
-            s=np.asarray(ds["s"].values, dtype=float),
-            t=np.asarray(ds["time"].values, dtype=float),
-            u=np.asarray(ds["u"].values, dtype=float),
-            v=np.asarray(ds["v"].values, dtype=float),
-            contact_force=np.asarray(ds["contact_force"].values, dtype=float),
-            clearance=np.asarray(ds["clearance"].values, dtype=float),
-            status=Status[ds.attrs["status"]],
-            message=str(ds.attrs["message"]),
-            stats=stats,
+    path = Path(path)
+    ds = _open(path)
+    missing = [n for n in REQUIRED if n not in ds.variables] + [
+        a for a in ("model_toml", "status") if a not in ds.attrs
+    ]
+    if missing:
+        raise ResultFileError(
+            f"{path}: not a bhadyn result file (it lacks {', '.join(missing)})"
         )
+    try:
+        model = load_model(tomllib.loads(str(ds.attrs["model_toml"])))
+    except (ModelError, tomllib.TOMLDecodeError) as exc:
+        raise ResultFileError(f"{path}: its model cannot be read: {exc}") from None
+    try:
+        status = Status[str(ds.attrs["status"])]
+        stats = Stats.from_mapping(json.loads(ds.attrs.get("solver_settings", "{}")))
+    except (KeyError, ValueError, TypeError) as exc:
+        raise ResultFileError(f"{path}: its run status cannot be read: {exc}") from None
+    return Solution(
+        model=model,
+        s=np.asarray(ds["s"].values, dtype=float),
+        t=np.asarray(ds["time"].values, dtype=float),
+        u=np.asarray(ds["u"].values, dtype=float),
+        v=np.asarray(ds["v"].values, dtype=float),
+        contact_force=np.asarray(ds["contact_force"].values, dtype=float),
+        clearance=np.asarray(ds["clearance"].values, dtype=float),
+        status=status,
+        message=str(ds.attrs.get("message", "")),
+        stats=stats,
+    )

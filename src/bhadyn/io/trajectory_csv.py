@@ -15,7 +15,12 @@ from numpy.typing import NDArray
 
 from bhadyn.model import UnitError, to_si
 
-__all__ = ["read_trajectory_csv"]
+__all__ = ["ORBIT_LIMIT", "orbit_problem", "read_trajectory_csv"]
+
+#: How far out an orbit may reach, as a multiple of the clearance, before it is taken for a
+#: mistake (wrong column units, wrong clearance) rather than a measurement: the wall stops the
+#: centre at the clearance, give or take the sensor's offset and the wall's give.
+ORBIT_LIMIT = 1.5
 
 FloatArray = NDArray[np.float64]
 
@@ -47,7 +52,8 @@ def read_trajectory_csv(path: str | PathLike[str]) -> tuple[FloatArray, FloatArr
         When the file does not exist.
     ValueError
         On an empty file, a header without t, x and y columns, an unknown unit, a row with
-        the wrong number of fields, a value that is not a number, or fewer than two rows.
+        the wrong number of fields, a value that is not a finite number, times that do not
+        increase, or fewer than two rows.
     """
     with open(path, newline="", encoding="utf-8-sig") as handle:
         lines = [
@@ -91,7 +97,38 @@ def read_trajectory_csv(path: str | PathLike[str]) -> tuple[FloatArray, FloatArr
     if len(rows) < 2:
         raise ValueError(f"{path}: need at least two data rows, found {len(rows)}")
     data = np.asarray(rows, dtype=np.float64) * np.asarray(scales)
+    bad = np.flatnonzero(~np.all(np.isfinite(data), axis=1))
+    if bad.size:
+        number, line = lines[int(bad[0])]
+        raise ValueError(f"{path}, line {number}: not a finite number in {line!r}")
+    back = np.flatnonzero(np.diff(data[:, 0]) <= 0)
+    if back.size:
+        number, line = lines[int(back[0]) + 1]
+        raise ValueError(
+            f"{path}, line {number}: time {line!r} does not increase; allowed: strictly "
+            "increasing times"
+        )
     return data[:, 0].copy(), data[:, 1].copy(), data[:, 2].copy()
+
+
+def orbit_problem(x: FloatArray, y: FloatArray, clearance: float) -> str | None:
+    """Why the orbit ``x``, ``y`` (m) cannot be one inside a hole of radial clearance
+    ``clearance`` (m), or None: it reaches farther than :data:`ORBIT_LIMIT` times the
+    clearance from the centre (99th percentile of the radius, so that a stray sample passes).
+
+    >>> orbit_problem(np.array([1e-3, -1e-3]), np.array([0.0, 0.0]), 1.5e-3) is None
+    True
+    """
+    r = np.hypot(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    reach = float(np.percentile(r, 99)) if r.size else 0.0
+    if reach <= ORBIT_LIMIT * clearance:
+        return None
+    return (
+        f"the orbit reaches {reach * 1e3:.4g} mm from the centre, {reach / clearance:.3g} × "
+        f"the clearance --clearance {clearance:g} m ({clearance * 1e3:.4g} mm): far outside "
+        "the hole. Check --clearance (m) and the columns' units (a header such as t_s, x_mm, "
+        f"y_mm); allowed: an orbit within {ORBIT_LIMIT:g} × the clearance"
+    )
 
 
 def _is_number(text: str) -> bool:

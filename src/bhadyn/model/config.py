@@ -15,7 +15,8 @@ stored fields that could disagree with the inputs.
 from __future__ import annotations
 
 import math
-from typing import Any, Literal
+import re
+from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
@@ -24,6 +25,7 @@ from bhadyn.model.quantities import (
     Angle,
     DampingPerLength,
     Density,
+    FieldProblems,
     Force,
     Frequency,
     Frozen,
@@ -33,7 +35,7 @@ from bhadyn.model.quantities import (
     StiffnessPerLength,
     Time,
 )
-from bhadyn.model.sections import BHA, MATERIALS, Material, Section, buoyed_weight
+from bhadyn.model.sections import BHA, MATERIALS, MAX_DIAMETER, Material, Section, buoyed_weight
 
 __all__ = [
     "BHAModel",
@@ -43,6 +45,7 @@ __all__ = [
     "Fluid",
     "Numerics",
     "Operation",
+    "Output",
     "Solver",
     "Wellbore",
     "Window",
@@ -52,10 +55,10 @@ __all__ = [
 class Wellbore(Frozen):
     """The hole: diameter (m), inclination (rad, 0 vertical, π/2 horizontal), wall contact."""
 
-    diameter: Length = Field(gt=0, description="m")
+    diameter: Length = Field(gt=0, le=MAX_DIAMETER, description="m")
     inclination: Angle = Field(default=math.pi / 2, ge=0.0, le=math.pi, description="rad")
     friction: float = Field(default=0.2, ge=0.0, le=5.0, description="Coulomb coefficient")
-    contact_stiffness: StiffnessPerLength = Field(default=5e4, gt=0, description="N/m²")
+    contact_stiffness: StiffnessPerLength = Field(default=5e4, gt=0, le=1e15, description="N/m²")
     contact_damping: DampingPerLength = Field(default=5.0, ge=0, description="N·s/m²")
     friction_velocity: Speed = Field(default=1e-3, gt=0, description="regularisation, m/s")
 
@@ -72,7 +75,7 @@ class Operation(Frozen):
     """Rotary speed (r/min, the one non-SI field), WOB (N), start-up ramp (s)."""
 
     rpm: RotarySpeedRPM = Field(default=100.0, ge=0.0, le=1e5, description="r/min")
-    wob: Force = Field(default=0.0, ge=0.0, description="N")
+    wob: Force = Field(default=0.0, ge=0.0, le=1e8, description="N")
     ramp_time: Time = Field(default=0.5, ge=0.0, description="s")
 
     @property
@@ -141,6 +144,18 @@ class Solver(Frozen):
         description="full Newton, or modified Newton keeping the factors while they converge "
         "(compiled kernel only)",
     )
+    error_tolerance: float | None = Field(
+        default=None,
+        gt=0.0,
+        lt=1.0,
+        description="local error per step held to this share of the clearance by doubling or "
+        "halving the step (None: fixed steps of solver.dt)",
+    )
+    dt_max: Time | None = Field(
+        default=None,
+        gt=0,
+        description="largest error-controlled step, s (None: the output interval)",
+    )
     max_contact_change: float = Field(
         default=0.25,
         gt=0.0,
@@ -151,6 +166,47 @@ class Solver(Frozen):
     output_interval: Time = Field(default=2e-3, gt=0, description="s")
     duration: Time | None = Field(default=None, gt=0, description="s")
     revolutions: float | None = Field(default=15.0, gt=0)
+
+    @model_validator(mode="after")
+    def _check(self) -> Solver:
+        if self.duration is None and self.revolutions is None:
+            raise FieldProblems(
+                [
+                    (
+                        "revolutions",
+                        None,
+                        "the length of a run is missing; allowed: solver.duration (s) or "
+                        "solver.revolutions (turns after the ramp)",
+                    )
+                ]
+            )
+        if self.dt_min > self.dt:
+            raise FieldProblems(
+                [
+                    (
+                        "dt_min",
+                        self.dt_min,
+                        f"larger than solver.dt = {self.dt} s; allowed: at most solver.dt",
+                    )
+                ]
+            )
+        return self
+
+
+class Output(Frozen):
+    """What ``result.nc`` stores of a run; the summary and figures are the same either way.
+
+    ``nodes``: ``"positions"`` (the default, also when absent) stores the nodes the measuring
+    positions are read from; ``"all"`` every node (the full field, about ten times larger for
+    the default mesh); an integer k every k-th node from the bit, the top and the measuring
+    positions' nodes. ``precision``: ``"single"`` (the default) stores the velocities and the
+    measuring positions' series as float32 (about 7 significant digits), ``"double"`` as
+    float64. The displacements, wall forces and times that the summary, ``bhadyn classify``
+    and the figures read are always float64.
+    """
+
+    nodes: Literal["positions", "all"] | Annotated[int, Field(ge=1, le=100000)] | None = None
+    precision: Literal["single", "double"] | None = None
 
 
 class Window(Frozen):
@@ -185,6 +241,7 @@ class BHAModel(Frozen):
     numerics: Numerics = Numerics()
     solver: Solver = Solver()
     window: Window = Window()
+    output: Output = Output()
 
     @model_validator(mode="before")
     @classmethod
@@ -202,31 +259,9 @@ class BHAModel(Frozen):
 
     @model_validator(mode="after")
     def _check(self) -> BHAModel:
-        known = self.material_library
-        for i, sec in enumerate(self.bha.sections):
-            if sec.material not in known:
-                raise ValueError(
-                    f"bha.sections.{i}.material: unknown material {sec.material!r}; "
-                    f"known: {', '.join(sorted(known))}"
-                )
-            if sec.wall_contact_diameter > self.wellbore.diameter * (1 + 1e-12):
-                raise ValueError(
-                    f"bha.sections.{i}: contact diameter {sec.wall_contact_diameter} m is wider "
-                    f"than the hole (wellbore.diameter = {self.wellbore.diameter} m); allowed: "
-                    f"at most the hole diameter"
-                )
-        total = self.bha.length
-        for j, pos in enumerate(self.numerics.measuring_positions):
-            if not 0.0 <= pos <= total:
-                raise ValueError(
-                    f"numerics.measuring_positions.{j}: {pos} m is outside the string; "
-                    f"allowed: 0 to {total} m from the bit"
-                )
-        problems = chord_fit_problems(
-            self.bha.sections, self.bows, self.eccentricity, self.wellbore.diameter
-        )
+        problems = _cross_field_problems(self)
         if problems:
-            raise ValueError("; ".join(problems))
+            raise FieldProblems(problems)
         return self
 
     # ----- derived numbers -------------------------------------------------------------
@@ -261,3 +296,72 @@ class BHAModel(Frozen):
         """Buoyed weight per length g A (ρ − ρ_f) of ``section`` in the model's fluid, N/m."""
         rho = self.material(section).density
         return float(buoyed_weight(section.area, rho, self.fluid.density))
+
+
+#: Kinds of section that may be as wide as the hole (a full-gauge bit or stabiliser touches
+#: the wall by design); any other section needs a clearance.
+FULL_GAUGE_KINDS = ("bit", "stabiliser")
+#: Most elements a mesh may have (``numerics.elements`` or the count ``element_length`` gives).
+MAX_ELEMENTS = 20000
+
+_PATH = re.compile(r"^(?P<path>[a-z_]+(?:\.[a-z0-9_]+)*): (?P<msg>.*)$", re.DOTALL)
+
+
+def _cross_field_problems(m: BHAModel) -> list[tuple[str, Any, str]]:
+    """What is wrong across the fields of ``m``: (field path, value, message) each (SI)."""
+    out: list[tuple[str, Any, str]] = []
+    known = m.material_library
+    hole = m.wellbore.diameter
+    for i, sec in enumerate(m.bha.sections):
+        if sec.material not in known:
+            out.append(
+                (
+                    f"bha.sections.{i}.material",
+                    sec.material,
+                    f"unknown material; known: {', '.join(sorted(known))}",
+                )
+            )
+        dc = sec.wall_contact_diameter
+        if dc > hole * (1 + 1e-12):
+            out.append(
+                (
+                    f"bha.sections.{i}",
+                    None,
+                    f"contact diameter {dc} m is wider than the hole (wellbore.diameter = "
+                    f"{hole} m); allowed: at most the hole diameter",
+                )
+            )
+        elif sec.kind not in FULL_GAUGE_KINDS and dc >= hole * (1 - 1e-12):
+            out.append(
+                (
+                    f"bha.sections.{i}",
+                    None,
+                    f"a {sec.kind} with contact diameter {dc} m leaves no clearance in the hole "
+                    f"(wellbore.diameter = {hole} m); allowed: less than the hole diameter "
+                    f"(only a {' or '.join(FULL_GAUGE_KINDS)} may be full gauge)",
+                )
+            )
+    total = m.bha.length
+    for j, pos in enumerate(m.numerics.measuring_positions):
+        if not 0.0 <= pos <= total:
+            out.append(
+                (
+                    f"numerics.measuring_positions.{j}",
+                    None,
+                    f"{pos} m is outside the string; allowed: 0 to {total} m from the bit",
+                )
+            )
+    if m.numerics.element_length is not None and m.n_elements > MAX_ELEMENTS:
+        out.append(
+            (
+                "numerics.element_length",
+                m.numerics.element_length,
+                f"cuts the {total:g} m string into {m.n_elements} elements; allowed: at most "
+                f"{MAX_ELEMENTS} elements (an element_length of at least "
+                f"{total / MAX_ELEMENTS:.3g} m)",
+            )
+        )
+    for text in chord_fit_problems(m.bha.sections, m.bows, m.eccentricity, hole):
+        match = _PATH.match(text)
+        out.append((match["path"], None, match["msg"]) if match else ("", None, text))
+    return out

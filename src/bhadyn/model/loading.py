@@ -13,6 +13,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from bhadyn.model.config import BHAModel
+from bhadyn.model.quantities import FieldProblems
 
 __all__ = [
     "BUILTIN_MODELS",
@@ -44,7 +45,10 @@ def _problem_line(path: str, value: Any, msg: str) -> str:
         return msg
     if value is None:
         return f"{path}: {msg}"
-    return f"{path}: {value!r} — {msg}"
+    text = repr(value)
+    if len(text) > 80:
+        text = text[:60] + "…" + text[-10:]
+    return f"{path}: {text} — {msg}"
 
 
 def _allowed_keys(loc: tuple[Any, ...]) -> list[str]:
@@ -71,9 +75,17 @@ def _allowed_keys(loc: tuple[Any, ...]) -> list[str]:
 
 
 def _from_validation_error(err: ValidationError) -> ModelError:
-    problems = []
+    problems: list[tuple[str, Any, str]] = []
     for e in err.errors():
         loc = ".".join(str(p) for p in e["loc"])
+        found = (e.get("ctx") or {}).get("error")
+        if isinstance(found, FieldProblems):
+            # A cross-field check: its problems carry their paths within the checked table.
+            problems.extend(
+                (".".join(p for p in (loc, path) if p), value, msg)
+                for path, value, msg in found.problems
+            )
+            continue
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
             allowed = _allowed_keys(e["loc"][:-1])
@@ -141,13 +153,16 @@ def default_model() -> BHAModel:
 def parse_override(text: str) -> tuple[str, Any]:
     """Split ``"a.b.c=value"``; the value is read as a TOML literal, else kept as a string."""
     if "=" not in text:
-        raise ModelError([(text, text, "an override must look like dotted.path=value")])
+        raise ModelError(
+            [(text or "--set", text, "an override must look like dotted.path=value")]
+        )
     path, raw = text.split("=", 1)
     path, raw = path.strip(), raw.strip()
     if not path:
-        raise ModelError([(text, text, "empty dotted path before '='")])
+        raise ModelError([("--set", text, "empty dotted path before '='")])
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
+        doc = tomllib.loads(f"v = {raw}")
+        value = doc["v"] if len(doc) == 1 else raw
     except tomllib.TOMLDecodeError:
         value = raw
     return path, value
@@ -162,30 +177,47 @@ def apply_overrides(data: Mapping[str, Any], overrides: Mapping[str, Any]) -> di
     """
     import copy
 
-    out = copy.deepcopy(dict(data))
+    out: dict[str, Any] = _listed(copy.deepcopy(dict(data)))
     # Path order (list indices numerically), so that a table is set before what lies inside
     # it and ``bows.0`` is appended before ``bows.1``, whatever order the caller gave.
     def order(item: tuple[str, Any]) -> tuple[tuple[int, int, str], ...]:
-        return tuple((0, int(p), "") if p.isdigit() else (1, 0, p) for p in item[0].split("."))
+        return tuple(
+            (0, int(p), "") if p.isdecimal() else (1, 0, p) for p in str(item[0]).split(".")
+        )
 
     for path, value in sorted(overrides.items(), key=order):
-        parts = path.split(".")
+        parts = str(path).split(".")
+        if not all(parts):
+            raise ModelError(
+                [
+                    (
+                        str(path) or "(empty path)",
+                        value,
+                        "an empty key in the dotted path; allowed: keys joined by single dots, "
+                        "such as operation.rpm",
+                    )
+                ]
+            )
         node: Any = out
         for depth, key in enumerate(parts[:-1]):
             if isinstance(node, list):
-                if key.isdigit() and int(key) == len(node):
+                if key.isdecimal() and int(key) == len(node):
                     node.append({})  # one past the end appends a new table
                 idx = _index(node, key, parts[: depth + 1])
                 if node[idx] is None:
                     node[idx] = {}
                 node = node[idx]
-            else:
+            elif isinstance(node, dict):
                 if key not in node or node[key] is None:
-                    node[key] = [] if parts[depth + 1].isdigit() else {}
+                    node[key] = [] if parts[depth + 1].isdecimal() else {}
                 node = node[key]
+            else:
+                raise ModelError(
+                    [(path, value, f"{'.'.join(parts[:depth])} is not a table or a list")]
+                )
         last = parts[-1]
         if isinstance(node, list):
-            if last.isdigit() and int(last) == len(node):
+            if last.isdecimal() and int(last) == len(node):
                 node.append(value)  # one past the end appends
             else:
                 node[_index(node, last, parts)] = value
@@ -196,15 +228,26 @@ def apply_overrides(data: Mapping[str, Any], overrides: Mapping[str, Any]) -> di
     return out
 
 
+def _listed(obj: Any) -> Any:
+    """``obj`` with every tuple a list (a dumped model holds tuples), so it can be edited."""
+    if isinstance(obj, dict):
+        return {k: _listed(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_listed(v) for v in obj]
+    return obj
+
+
 def _index(seq: list[Any], key: str, parts: list[str]) -> int:
-    try:
-        idx = int(key)
-    except ValueError:
-        raise ModelError([(".".join(parts), key, "expected a list index")]) from None
-    if not -len(seq) <= idx < len(seq):
+    """The list index ``key`` of ``seq``: 0 to len − 1 (negative indices are refused: they
+    would silently edit an item counted from the end)."""
+    allowed = f"allowed 0 to {len(seq) - 1}" if seq else "the list is empty; allowed: 0"
+    if not key.isdecimal():
         raise ModelError(
-            [(".".join(parts), idx, f"index out of range; allowed 0 to {len(seq) - 1}")]
+            [(".".join(parts), key, f"expected a list index (0, 1, …); {allowed}")]
         )
+    idx = int(key)
+    if idx >= len(seq):
+        raise ModelError([(".".join(parts), idx, f"index out of range; {allowed}")])
     return idx
 
 
@@ -261,11 +304,19 @@ def raw_model(source: str | Path | Mapping[str, Any] | BHAModel | None = None) -
                 )
             ]
         )
+    if path.is_dir():
+        raise ModelError([("model", str(path), "a folder, not a model file (TOML)")])
     try:
-        with path.open("rb") as fh:
-            return tomllib.load(fh)
+        text = path.read_bytes().decode("utf-8")
+        return tomllib.loads(text)
+    except UnicodeDecodeError:
+        raise ModelError(
+            [("model", str(path), "not a text file (binary content); expected a model TOML")]
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         raise ModelError([("model", str(path), f"not valid TOML: {exc}")]) from None
+    except OSError as exc:
+        raise ModelError([("model", str(path), f"cannot be read: {exc.strerror or exc}")]) from None
 
 
 def load_model(
@@ -292,8 +343,13 @@ def load_model(
 
 
 def _strip_none(obj: Any) -> Any:
+    """``obj`` without None values; a table left empty by that goes too (``[output]`` at
+    its defaults), one that was empty stays (``[materials]``)."""
     if isinstance(obj, dict):
-        return {k: _strip_none(v) for k, v in obj.items() if v is not None}
+        kept = {k: _strip_none(v) for k, v in obj.items() if v is not None}
+        return {
+            k: v for k, v in kept.items() if not (v == {} and isinstance(obj[k], dict) and obj[k])
+        }
     if isinstance(obj, (list, tuple)):
         return [_strip_none(v) for v in obj]
     return obj

@@ -1,7 +1,9 @@
 """Unit-carrying field types of the model description, and its frozen base class.
 
 A field typed :data:`Length` (etc.) accepts a bare number (SI) or a unit string (``"5 mm"``)
-converted through pint; ``RotarySpeedRPM`` is the one non-SI type (bare numbers are r/min).
+converted through pint; ``RotarySpeedRPM`` is the one non-SI type (bare numbers are r/min; a
+frequency such as ``"2 Hz"`` counts revolutions per second). No field accepts NaN or an
+infinity.
 """
 
 from __future__ import annotations
@@ -10,10 +12,11 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict
 
-from bhadyn.model.units import UnitError, to_si
+from bhadyn.model.units import UnitError, to_rpm, to_si
 
 __all__ = [
     "GRAVITY",
+    "FieldProblems",
     "Angle",
     "AnglePerLength",
     "DampingPerLength",
@@ -34,13 +37,15 @@ GRAVITY = 9.80665
 
 
 def _quantity(unit: str) -> BeforeValidator:
-    """A pydantic pre-validator turning a number or unit string into a float in ``unit``."""
+    """A pydantic pre-validator turning a number or unit string into a float in ``unit``
+    (``"rpm"``: through :func:`~bhadyn.model.units.to_rpm`)."""
+    to_unit = to_rpm if unit == "rpm" else (lambda value: to_si(value, unit))
 
     def convert(value: Any) -> Any:
         if value is None:
             return None
         try:
-            return to_si(value, unit)
+            return to_unit(value)
         except UnitError as exc:
             raise ValueError(str(exc)) from None
 
@@ -61,7 +66,21 @@ Frequency = Annotated[float, _quantity("1/s")]
 RotarySpeedRPM = Annotated[float, _quantity("rpm")]
 
 
-class Frozen(BaseModel):
-    """Base of every model section: immutable, no unknown keys, defaults validated."""
+class FieldProblems(ValueError):
+    """Cross-field problems found by a model validator, each ``(field path, value, message)``
+    with the path within the validated table (``dt_min`` in ``solver``; ``bha.sections.1``
+    in the whole model): the validation error keeps them, so that
+    :class:`~bhadyn.model.ModelError` names each field."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid", validate_default=True)
+    def __init__(self, problems: list[tuple[str, Any, str]]):
+        self.problems = problems
+        super().__init__("; ".join(f"{path}: {msg}" if path else msg for path, _, msg in problems))
+
+
+class Frozen(BaseModel):
+    """Base of every model section: immutable, no unknown keys, no NaN or infinity, defaults
+    validated."""
+
+    model_config = ConfigDict(
+        frozen=True, extra="forbid", validate_default=True, allow_inf_nan=False
+    )

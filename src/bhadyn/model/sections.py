@@ -17,6 +17,8 @@ from bhadyn.model.quantities import GRAVITY, Density, Frozen, Length, Pressure
 
 __all__ = [
     "BHA",
+    "MAX_DIAMETER",
+    "MAX_SECTION_LENGTH",
     "MATERIALS",
     "Material",
     "Section",
@@ -24,6 +26,13 @@ __all__ = [
     "tube_area",
     "tube_second_moment",
 ]
+
+
+#: Largest diameter of a section or a hole, m: beyond any drilled hole, and far enough below
+#: overflow that a mistyped unit is refused instead of reaching the solver.
+MAX_DIAMETER = 5.0
+#: Longest section, m (the whole string may hold several).
+MAX_SECTION_LENGTH = 1e4
 
 
 def tube_area(outer_diameter: ArrayLike, inner_diameter: ArrayLike) -> NDArray[np.float64]:
@@ -64,8 +73,8 @@ def tube_second_moment(
 class Material(Frozen):
     """An isotropic elastic material (SI: kg/m³, Pa)."""
 
-    density: Density = Field(gt=0, description="kg/m³")
-    youngs_modulus: Pressure = Field(gt=0, description="Pa")
+    density: Density = Field(gt=0, le=1e5, description="kg/m³")
+    youngs_modulus: Pressure = Field(gt=0, le=1e13, description="Pa")
     poisson_ratio: float = Field(ge=0.0, lt=0.5)
 
     @property
@@ -88,11 +97,13 @@ class Section(Frozen):
 
     kind: Literal["bit", "collar", "stabiliser", "tubular"] = "collar"
     name: str | None = None
-    length: Length = Field(gt=0, description="m")
-    outer_diameter: Length = Field(gt=0, description="m")
-    inner_diameter: Length = Field(default=0.0, ge=0, description="m")
+    length: Length = Field(gt=0, le=MAX_SECTION_LENGTH, description="m")
+    outer_diameter: Length = Field(gt=0, le=MAX_DIAMETER, description="m")
+    inner_diameter: Length = Field(default=0.0, ge=0, le=MAX_DIAMETER, description="m")
     material: str = "steel"
-    contact_diameter: Length | None = Field(default=None, gt=0, description="m")
+    contact_diameter: Length | None = Field(
+        default=None, gt=0, le=MAX_DIAMETER, description="m"
+    )
 
     @model_validator(mode="after")
     def _check(self) -> Section:

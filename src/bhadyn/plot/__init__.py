@@ -1,4 +1,5 @@
-"""Figures (matplotlib) of results, studies and calibrations.
+"""Figures of results, studies, calibrations and motion-state maps: matplotlib figures (PNG
+files) and Plotly figure dicts (the interactive figures of the HTML reports).
 
 Other rooms import this room through this module; its own modules import each other
 directly."""
@@ -14,6 +15,25 @@ from bhadyn.plot.calibration import (
     CalibrationView,
     plot_calibration,
 )
+from bhadyn.plot.decimate import (
+    envelope_indices,
+    path_indices,
+    rounded,
+)
+from bhadyn.plot.interactive import (
+    FAILED_COLOUR,
+    NOT_MEASURED_COLOUR,
+    STATE_COLOURS,
+    PlotlyFigure,
+    SeriesData,
+    orbit_figure,
+    timeseries_figure,
+)
+from bhadyn.plot.interactive_study import (
+    calibration_figures,
+    study_orbit_figures,
+    study_ranges_figure,
+)
 from bhadyn.plot.run import (
     plot_timeseries,
     plot_trajectories,
@@ -25,6 +45,16 @@ from bhadyn.plot.solve import (
     plot_modes,
     plot_static,
 )
+from bhadyn.plot.state_map import (
+    CELL_FAILED,
+    CELL_NOT_MEASURED,
+    CELL_OK,
+    MapCellView,
+    StateMapView,
+    axis_label,
+    plot_state_map,
+    state_map_figure,
+)
 from bhadyn.plot.study import (
     CaseResultView,
     CaseView,
@@ -34,6 +64,27 @@ from bhadyn.plot.study import (
 )
 
 __all__ = [
+    "CELL_FAILED",
+    "CELL_NOT_MEASURED",
+    "CELL_OK",
+    "FAILED_COLOUR",
+    "MapCellView",
+    "NOT_MEASURED_COLOUR",
+    "PlotlyFigure",
+    "STATE_COLOURS",
+    "SeriesData",
+    "StateMapView",
+    "axis_label",
+    "calibration_figures",
+    "envelope_indices",
+    "orbit_figure",
+    "path_indices",
+    "plot_state_map",
+    "rounded",
+    "state_map_figure",
+    "study_orbit_figures",
+    "study_ranges_figure",
+    "timeseries_figure",
     "CalibrationView",
     "CaseResultView",
     "CaseView",

@@ -5,7 +5,9 @@ directly. Modules, bottom up: job (one run into a folder), definition (what a st
 plan (its cases), store (case folders), executors (where cases run), results (what a call
 returns), report (a study's table, figures and reference comparison), runner (running
 studies), calibration_target, calibration_cases and calibration (fitting a model to a
-table)."""
+table), state_map (motion-state maps), and the HTML reports: report_data (what a report reads
+from a folder), html_page (the page), html_run and html_study (its sections) and html_report
+(``bhadyn report``)."""
 
 from __future__ import annotations
 
@@ -31,6 +33,14 @@ from bhadyn.studies.definition import (
     load_study,
     study_from_dict,
 )
+from bhadyn.studies.html_page import PlotlyMissing
+from bhadyn.studies.html_report import (
+    REPORT,
+    ReportError,
+    build_report,
+    folder_kind,
+    write_report,
+)
 from bhadyn.studies.job import RESULT, SUMMARY, run_job
 from bhadyn.studies.plan import Case, model_digest, plan_cases
 from bhadyn.studies.report import (
@@ -41,6 +51,7 @@ from bhadyn.studies.report import (
     summary_rows,
     write_summary_csv,
 )
+from bhadyn.studies.report_data import PROVENANCE, record_provenance
 from bhadyn.studies.results import CaseResult, StudyEvent, StudyResult
 from bhadyn.studies.runner import run_studies, run_study
 from bhadyn.studies.similarity import (
@@ -52,9 +63,41 @@ from bhadyn.studies.similarity import (
     similarity_report,
     study_ratios,
 )
+from bhadyn.studies.state_map import (
+    DEFAULT_POSITION,
+    DEFAULT_X,
+    DEFAULT_Y,
+    MAP_FILE,
+    MAP_PNG,
+    MapAxis,
+    MapCell,
+    StateMap,
+    load_state_map,
+    parse_axis,
+    run_state_map,
+)
 from bhadyn.studies.store import CASE_FILE
 
 __all__ = [
+    "DEFAULT_POSITION",
+    "DEFAULT_X",
+    "DEFAULT_Y",
+    "MAP_FILE",
+    "MAP_PNG",
+    "MapAxis",
+    "MapCell",
+    "PROVENANCE",
+    "PlotlyMissing",
+    "REPORT",
+    "ReportError",
+    "StateMap",
+    "build_report",
+    "folder_kind",
+    "load_state_map",
+    "parse_axis",
+    "record_provenance",
+    "run_state_map",
+    "write_report",
     "SimilarityReport",
     "dimensionless_groups",
     "model_scales",

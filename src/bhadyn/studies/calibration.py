@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bhadyn.io import atomic_path, save_figure, write_text
 from bhadyn.jsonable import json_ready
 from bhadyn.model import (
     BHAModel,
@@ -343,16 +344,17 @@ def _row_table(target: Target, summaries: Sequence[Mapping[str, Any]]) -> list[d
 
 
 def _write_outputs(result: CalibrationResult, out: Path, figure: bool) -> None:
-    (out / "model.toml").write_text(
+    write_text(
+        out / "model.toml",
         f"# calibrated by bhadyn calibrate on {result.target.name}; see calibration.json\n"
-        + dump_toml(result.model)
+        + dump_toml(result.model),
     )
-    (out / "calibration.json").write_text(json.dumps(result.to_dict(), indent=2) + "\n")
+    write_text(out / "calibration.json", json.dumps(result.to_dict(), indent=2) + "\n")
     keys = list(result.rows[0]) if result.rows else []
-    with (out / "residuals.csv").open("w", newline="") as fh:
+    with atomic_path(out / "residuals.csv") as tmp, tmp.open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys)
         w.writeheader()
         for row in result.rows:
             w.writerow({k: ("" if v is None else v) for k, v in row.items()})
     if figure and result.rows:
-        plot_calibration(result).savefig(out / "calibration.png", dpi=130)
+        save_figure(plot_calibration(result), out / "calibration.png", 130)

@@ -173,10 +173,18 @@ def read_study_file(path: Path) -> Study:
     """The study of a study TOML file (its stem names it unless ``study.name`` does)."""
     if not path.exists():
         raise StudyError(f"{path}: study file not found")
+    if path.is_dir():
+        raise StudyError(f"{path}: a folder; allowed: a study TOML file")
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError:
+        raise StudyError(
+            f"{path}: not a text file (binary content); expected a study TOML"
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{path}: not valid TOML: {exc}") from None
+    except OSError as exc:
+        raise StudyError(f"{path}: cannot be read: {exc.strerror or exc}") from None
     return study_from_dict(data, name=path.stem, root=path.parent)
 
 

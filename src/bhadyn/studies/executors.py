@@ -179,11 +179,30 @@ def dask_client(scheduler: str | DaskClient) -> tuple[DaskClient, bool]:
     distributed = _distributed()
     if not isinstance(scheduler, str):
         return scheduler, False
+    _check_address(scheduler)
     try:
         return distributed.Client(scheduler, timeout=DASK_CONNECT_TIMEOUT), True
     except (OSError, TimeoutError) as exc:
         raise StudyError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     except Exception as exc:  # noqa: BLE001 - Dask refuses a bad address in many ways
+        raise StudyError(
+            f"--scheduler {scheduler!r}: not a Dask scheduler address ({exc}); allowed: "
+            "tcp://HOST:PORT"
+        ) from None
+
+
+def _check_address(scheduler: str) -> None:
+    """Refuse a malformed scheduler address before a client is made (a client that fails to
+    start lingers for a minute and then complains)."""
+    try:
+        from distributed.comm.addressing import parse_address, parse_host_port
+
+        scheme, location = parse_address(scheduler)
+        if scheme not in ("tcp", "tls", "ws", "wss", "ucx", "inproc"):
+            raise ValueError(f"unknown address scheme {scheme!r}")
+        if scheme != "inproc":
+            parse_host_port(location)
+    except (ValueError, TypeError) as exc:
         raise StudyError(
             f"--scheduler {scheduler!r}: not a Dask scheduler address ({exc}); allowed: "
             "tcp://HOST:PORT"

@@ -3,28 +3,44 @@
 ``run_job`` is what ``bhadyn run`` and each case of a study do: ``result.nc``,
 ``summary.json``, ``trajectories.png`` and ``timeseries.png`` in ``out_dir``, plus
 ``model.toml`` (the resolved model) so that a folder is self-describing.
+
+Nothing is lost and nothing is mixed: the folder is locked for the job
+(:func:`bhadyn.io.folder_lock`), the outputs of an earlier run in it are removed first, and
+every file is written atomically. A run that stops early (interrupted by ``stop``, a failed
+step, a failed initial static solve, or an error before the first step) still writes
+``model.toml``, ``summary.json`` with its status, message and the time reached, and whatever
+data exists (``result.nc`` and the figures when there are stored states).
 """
 
 from __future__ import annotations
 
 import json
+import math
+import traceback
 from collections.abc import Callable
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from bhadyn.analysis import summarize
-from bhadyn.io import save_result
+from bhadyn.io import folder_lock, save_figure, save_result, write_text
 from bhadyn.jsonable import json_ready
 from bhadyn.model import BHAModel, dump_toml
 from bhadyn.plot import plot_timeseries, plot_trajectories
-from bhadyn.solve import simulate
+from bhadyn.solve import Solution, Status, duration_of, simulate
 
-__all__ = ["RESULT", "SUMMARY", "run_job"]
+__all__ = ["FIGURES", "OUTPUTS", "RESULT", "SUMMARY", "is_complete", "run_job"]
 
 #: The run's summary (:func:`bhadyn.analysis.summarize`, as plain JSON) in a run folder.
 SUMMARY = "summary.json"
 #: The run's result (NetCDF, :func:`bhadyn.io.save_result`) in a run folder.
 RESULT = "result.nc"
+#: The run's figures in a run folder, with their resolution (dots per inch).
+FIGURES = {"trajectories.png": 130, "timeseries.png": 110}
+#: Every file a run writes into its folder.
+OUTPUTS = ("model.toml", RESULT, SUMMARY, *FIGURES)
 
 
 def run_job(
@@ -35,6 +51,8 @@ def run_job(
     callback: Callable[[float, float, int], bool | None] | None = None,
     figures: bool = True,
     result: bool = True,
+    stop: Callable[[], bool] | None = None,
+    lock: bool = True,
 ) -> dict[str, Any]:
     """Simulate ``model`` and write the run's files into ``out_dir``; return the summary (the
     contents of ``summary.json``: ranges in mm, everything else SI).
@@ -47,16 +65,67 @@ def run_job(
     callback : progress callback of :func:`bhadyn.solve.simulate`
     figures : also write the two figures
     result : also write result.nc (False: only model.toml and summary.json)
+    stop : asked after every step; True ends the run there (``INTERRUPTED``), keeping it
+    lock : hold the folder for the job (a study holds its own folder instead)
+
+    Raises
+    ------
+    bhadyn.io.FolderBusyError
+        When another job holds the folder.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    sol = simulate(model, duration=duration, callback=callback)
-    summary: dict[str, Any] = json_ready(summarize(sol))
-    (out / "model.toml").write_text(dump_toml(model))
-    if result:
-        save_result(sol, out / RESULT)
-    (out / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
-    if figures:
-        plot_trajectories(sol, summary).savefig(out / "trajectories.png", dpi=130)
-        plot_timeseries(sol).savefig(out / "timeseries.png", dpi=110)
+    t_end = duration_of(model) if duration is None else float(duration)
+    with folder_lock(out) if lock else nullcontext(out):
+        for name in OUTPUTS:  # an earlier run's files must not sit beside this run's
+            (out / name).unlink(missing_ok=True)
+        write_text(out / "model.toml", dump_toml(model))
+        try:
+            sol = simulate(model, duration=duration, callback=callback, stop=stop)
+        except Exception as exc:  # noqa: BLE001 - kept as the run's status, with its cause
+            sol = _failed(model, exc)
+        summary: dict[str, Any] = json_ready(summarize(sol))
+        summary["duration_s"] = t_end
+        if result and sol.s.size:
+            save_result(sol, out / RESULT)
+        _write_summary(out, summary)
+        if figures and sol.t.size >= 2:
+            try:
+                save_figure(plot_trajectories(sol, summary), out / "trajectories.png", 130)
+                save_figure(plot_timeseries(sol), out / "timeseries.png", 110)
+            except Exception as exc:  # noqa: BLE001 - the data is kept; the summary says
+                summary["figures_error"] = f"{type(exc).__name__}: {exc}"
+                _write_summary(out, summary)
     return summary
+
+
+def _write_summary(out: Path, summary: dict[str, Any]) -> None:
+    write_text(out / SUMMARY, json.dumps(summary, indent=2) + "\n")
+
+
+def _failed(model: BHAModel, exc: Exception) -> Solution:
+    """An empty, failed solution of ``model`` saying what ``exc`` was and where it came from."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = f" (in {Path(frames[-1].filename).name}, line {frames[-1].lineno})" if frames else ""
+    empty = np.zeros(0)
+    return Solution(
+        model=model,
+        s=empty,
+        t=empty,
+        u=np.zeros((0, 0, 6)),
+        v=np.zeros((0, 0, 6)),
+        contact_force=np.zeros((0, 0)),
+        clearance=empty,
+        status=Status.FAILED,
+        message=f"the run failed before its first step: {type(exc).__name__}: {exc}{where}",
+    )
+
+
+def is_complete(summary: Any, t_end: float) -> bool:
+    """Whether ``summary`` (a summary.json's content) is of a run that succeeded and reached
+    ``t_end`` s."""
+    if not isinstance(summary, dict) or summary.get("status") != "SUCCESS":
+        return False
+    reached = summary.get("time_reached_s", summary.get("simulated_time_s"))
+    if not isinstance(reached, (int, float)) or not math.isfinite(reached):
+        return False
+    return bool(reached >= t_end * (1 - 1e-9) - 1e-12)

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from bhadyn.analysis import steady_start
+from bhadyn.io import atomic_path, save_figure, write_text
 from bhadyn.model import REFERENCE_SOURCES, BHAModel, ReferencePoint, reference_for, reference_table
 from bhadyn.plot import plot_study_ranges, plot_study_trajectories, value_label
 from bhadyn.studies.definition import Study
@@ -110,7 +111,7 @@ def write_summary_csv(path: Path, study: Study, rows: Sequence[dict[str, Any]]) 
     """Write ``rows`` (:func:`summary_rows`) as ``summary.csv``: the case, the swept paths,
     ``s_m``, :data:`CSV_METRICS` and the status; None becomes an empty cell."""
     columns = ["case", *study.axis_paths, "s_m", *CSV_METRICS, "status"]
-    with path.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         for row in rows:
@@ -153,18 +154,18 @@ def finish_study(
             for c in cases
         ],
     }
-    files[1].write_text(json.dumps(description, indent=2, default=str) + "\n")
+    write_text(files[1], json.dumps(description, indent=2, default=str) + "\n")
     if figures and any(c.summary is not None for c in cases):
         traj = sdir / f"{study.name}_trajectories.png"
-        plot_study_trajectories(study, cases).savefig(traj, dpi=120)
+        save_figure(plot_study_trajectories(study, cases), traj, 120)
         ranges = sdir / f"{study.name}_ranges.png"
-        plot_study_ranges(study, rows, cases[0].case.model).savefig(ranges, dpi=120)
+        save_figure(plot_study_ranges(study, rows, cases[0].case.model), ranges, 120)
         files += [traj, ranges]
     if not study.axes:
         ref_rows = position_reference_rows(rows, reference_for(cases[0].case.model)[1])
         if ref_rows:
             md = sdir / "positions_vs_reference.md"
-            md.write_text(position_reference_markdown(ref_rows, cases[0].case.model))
+            write_text(md, position_reference_markdown(ref_rows, cases[0].case.model))
             files.append(md)
     return StudyResult(study, sdir, cases, tuple(rows), tuple(files))
 

@@ -13,10 +13,14 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
-from bhadyn.model import BHAModel
+from bhadyn.analysis import run_problems
+from bhadyn.io import folder_lock
+from bhadyn.model import BHAModel, ModelError
+from bhadyn.solve import duration_of
 from bhadyn.studies.definition import Study, StudyError, load_study
 from bhadyn.studies.executors import (
     DaskClient,
@@ -79,6 +83,15 @@ def run_studies(
     Returns
     -------
     One :class:`StudyResult` per study. Cases that fail are reported there, not raised.
+
+    Raises
+    ------
+    ModelError
+        When a case's model is invalid, or its run could not be summarised (no measuring
+        position, an analysis window longer than the run, ...:
+        :func:`bhadyn.analysis.run_problems`), before anything runs; naming the case.
+    bhadyn.io.FolderBusyError
+        When another call holds a study's folder.
     """
     out = Path(out)
     nest = len(studies) > 1 if nest is None else nest
@@ -92,6 +105,7 @@ def run_studies(
         )
         for s in studies
     ]
+    _refuse_unmeasurable((study, case) for study, _, cases in plans for case in cases)
     # Group the case folders of all studies by model digest: each model runs at most once.
     groups: dict[str, list[Member]] = {}
     for study, sdir, cases in plans:
@@ -100,10 +114,38 @@ def run_studies(
     # Connect before touching any folder, so that a wrong address changes nothing.
     client, owned = dask_client(scheduler) if scheduler is not None else (None, False)
     try:
-        how, errors = run_groups(groups, workers, client, shared_filesystem, callback)
+        with ExitStack() as held:
+            # Each study folder is this call's alone (bhadyn.io.folder_lock): a second call
+            # into one of them refuses instead of mixing cases.
+            for sdir in sorted({sdir for _, sdir, _ in plans}):
+                held.enter_context(folder_lock(sdir))
+            how, errors = run_groups(groups, workers, client, shared_filesystem, callback)
+            results = _results(plans, how, errors, figures)
     finally:
         if owned and client is not None:
             client.close()
+    return results
+
+
+def _refuse_unmeasurable(cases: Iterable[tuple[Study, Case]]) -> None:
+    """Raise :class:`ModelError` naming each case whose run could not be summarised
+    (:func:`bhadyn.analysis.run_problems`), before anything runs."""
+    problems = [
+        (f"{study.name}/{case.id}: {path}", value, msg)
+        for study, case in cases
+        for path, value, msg in run_problems(case.model, duration_of(case.model))
+    ]
+    if problems:
+        raise ModelError(problems)
+
+
+def _results(
+    plans: Sequence[tuple[Study, Path, list[Case]]],
+    how: Mapping[Path, str],
+    errors: Mapping[Path, str],
+    figures: bool,
+) -> list[StudyResult]:
+    """The result of each planned study from how its case folders got their results."""
     results = []
     for study, sdir, cases in plans:
         case_results = []
@@ -138,13 +180,20 @@ def run_groups(
     -------
     How each folder got its result (``"run"``, ``"skipped"``, ``"copied"``, ``"error"``), and
     the error text of each failed folder.
+
+    Raises
+    ------
+    ModelError
+        When a model's run could not be summarised (:func:`bhadyn.analysis.run_problems`),
+        before any folder is touched.
     """
+    _refuse_unmeasurable((m[0][0], m[0][1]) for m in groups.values() if m)
     how: dict[Path, str] = {}
     errors: dict[Path, str] = {}
     tasks: list[Task] = []
     for digest, members in groups.items():
         for study, case, d in members:
-            if is_finished(d, digest, light):
+            if is_finished(d, digest, light, duration_of(case.model)):
                 how[d] = "skipped"
                 if not (d / CASE_FILE).is_file():
                     write_case_file(d, case, study.name, read_json(d / SUMMARY), None)
