@@ -169,14 +169,24 @@ def test_map_report(browser: Any, tmp_path: Path) -> None:
     assert fig["traces"] >= 2
 
 
-@pytest.mark.skipif(
-    not (ALL_STUDIES / "positions" / "study.json").is_file(), reason="no docs/studies folder"
-)
+def _study_all_folder(tmp_path: Path) -> Path:
+    """The docs' 13 full-length cases where their result files are on this machine (they are
+    not in git), else ``bhadyn study all`` run here in its short form."""
+    cases = list(ALL_STUDIES.glob("*/cases/*"))
+    if len(cases) >= 13 and all((c / "result.nc").is_file() for c in cases):
+        return ALL_STUDIES
+    from bhadyn.studies import load_study, run_studies
+
+    out = tmp_path / "study-all"
+    run_studies(load_study("all"), out, short=True, workers=2)
+    return out
+
+
 def test_thirteen_case_study_report_is_small_and_fast(browser: Any, tmp_path: Path) -> None:
-    """The 13 full-length cases of ``bhadyn study all`` (docs/studies/li2020-model): under
-    15 MB, every figure drawn within 3 s of opening."""
+    """The 13 cases of ``bhadyn study all`` (the docs' full-length ones where present, else a
+    short ``study all`` run here): under 15 MB, every figure drawn within 3 s of opening."""
     page_file = tmp_path / "all.html"
-    page_file.write_text(build_report(ALL_STUDIES), encoding="utf-8")
+    page_file.write_text(build_report(_study_all_folder(tmp_path)), encoding="utf-8")
     assert page_file.stat().st_size < 15e6
     figs, seconds = open_report(browser, page_file, tmp_path / "all.png")
     assert len(figs) >= 13 + 4  # an orbit per case at 1.0 m (four for positions), the ranges
