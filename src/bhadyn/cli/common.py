@@ -22,7 +22,6 @@ from pathlib import Path
 from types import FrameType
 from typing import Annotated, Any, TypeVar
 
-import click
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -225,7 +224,7 @@ def guarded(command: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return command(*args, **kwargs)
-        except (typer.Exit, click.exceptions.Exit, click.ClickException, click.Abort):
+        except (typer.Exit, typer.Abort, typer.TyperException):  # typer's own exits
             raise
         except KeyboardInterrupt as exc:
             name = signal.Signals(interrupt_exit_code(exc) - 128).name
