@@ -124,8 +124,8 @@ def test_a_signal_during_a_run_keeps_everything_computed(
     for name in ("model.toml", "trajectories.png", "timeseries.png"):
         assert (out / name).stat().st_size > 0, name
     assert sorted(p.name for p in out.iterdir()) == sorted(
-        [LOCK_FILE, "model.toml", "result.nc", "summary.json", "timeseries.png",
-         "trajectories.png"]
+        [LOCK_FILE, "model.toml", "provenance.json", "result.nc", "summary.json",
+         "timeseries.png", "trajectories.png"]
     )
 
 

@@ -370,3 +370,24 @@ def test_map_failed_cells_are_shown_as_failed(
     crosses = next(t for t in fig["data"] if t["name"] == "solver failed")
     assert crosses["x"] == [400.0] and crosses["y"] == [0.3]
     assert "solver failed" in page
+
+
+def test_a_run_without_report_still_records_how_it_was_made(tmp_path: Path) -> None:
+    """``bhadyn run`` writes ``provenance.json`` (the command, the overrides, the model as
+    given) even without ``--report``, so a later ``bhadyn report`` shows the model as given."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from bhadyn.cli.app import app
+
+    out = tmp_path / "run"
+    sets = ["window.transient_revolutions=1", "numerics.elements=20"]
+    args = ["run", "--duration", "2", "--out", str(out), "--quiet"]
+    for s in sets:
+        args += ["--set", s]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    record = json.loads((out / "provenance.json").read_text())
+    assert record["overrides"] == sets
+    assert record["given"]["window"]["transient_revolutions"] == 1

@@ -14,7 +14,7 @@ import typer
 
 from bhadyn.cli.common import INPUT_ERROR, JsonOpt, console, err_console, fail, print_json
 
-__all__ = ["ReportOpt", "command_line", "report", "report_beside"]
+__all__ = ["ReportOpt", "command_line", "record_beside", "report", "report_beside"]
 
 ReportOpt = Annotated[
     bool,
@@ -33,6 +33,20 @@ def command_line() -> str:
     if name.startswith("bhadyn") or name == "__main__.py":
         return shlex.join(["bhadyn", *args])
     return "bhadyn (called from Python)"
+
+
+def record_beside(
+    directory: Path, *, model: str | Path | None = None, overrides: Iterable[str] = ()
+) -> None:
+    """Record how the results in ``directory`` were made (``provenance.json``), so that a
+    later ``bhadyn report`` shows the model as given; a failure to write it is reported on
+    stderr and does not fail the command (the results are written)."""
+    from bhadyn.studies import record_provenance
+
+    try:
+        record_provenance(directory, command=command_line(), model=model, overrides=overrides)
+    except OSError as exc:
+        err_console.print(f"provenance.json not written: {exc}", highlight=False, markup=False)
 
 
 def report_beside(

@@ -26,7 +26,7 @@ from bhadyn.cli.common import (
     print_json,
     progress_bar,
 )
-from bhadyn.cli.report import ReportOpt, report_beside
+from bhadyn.cli.report import ReportOpt, record_beside, report_beside
 from bhadyn.model import BHAModel
 
 __all__ = ["run"]
@@ -103,6 +103,8 @@ def run(
         _print_summary(m, summary, out)
     if report:
         report_beside(out, model=model, overrides=sets, quiet=as_json)
+    else:
+        record_beside(out, model=model, overrides=sets)
     _exit_unless_complete(summary, stop.signum, out)
 
 

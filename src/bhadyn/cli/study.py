@@ -28,7 +28,7 @@ from bhadyn.cli.common import (
     progress_bar,
     signals_interrupt,
 )
-from bhadyn.cli.report import ReportOpt, report_beside
+from bhadyn.cli.report import ReportOpt, record_beside, report_beside
 from bhadyn.model import ModelError, reference_for
 
 if TYPE_CHECKING:
@@ -115,6 +115,8 @@ def study(
             ) from None
     if report:
         report_beside(out, model=model, overrides=set_ or [], quiet=as_json)
+    else:
+        record_beside(out, model=model, overrides=set_ or [])
     if as_json:
         print_json({"studies": [r.to_dict() for r in results]})
     else:
