@@ -38,11 +38,18 @@ CASES = {
             "operation.rpm=300",
         ],
     ),
+    "free bit, pinned top, Timoshenko": (
+        "lab-rig",
+        ["boundary.bit=free", "boundary.top=pinned", "numerics.timoshenko=true"],
+    ),
+    "field prototype": ("field-prototype", ["numerics.elements=30"]),
 }
 
 
-def _run(source, overrides, kernel, newton, duration=0.3):
+def _run(source, overrides, kernel, newton, duration=None):
     model = load_model(source, [*overrides, f"solver.kernel={kernel}", f"solver.newton={newton}"])
+    if duration is None:  # a few hundred steps: the field string turns ten times slower
+        duration = 2.0 if source == "field-prototype" else 0.3
     return simulate(model, duration=duration)
 
 
