@@ -20,7 +20,7 @@ from bhadyn.model import BHAModel, nearest_node, reference_for
 from bhadyn.plot.base import value_label
 from bhadyn.plot.calibration import CalibrationView
 from bhadyn.plot.interactive import PALETTE, PlotlyFigure, finite_or_none, orbit_figure
-from bhadyn.plot.study import CaseResultView, StudyView, _panels
+from bhadyn.plot.study import CaseResultView, StudyView, _panels, numeric, range_rows
 
 if TYPE_CHECKING:  # pragma: no cover
     from bhadyn.solve import Solution
@@ -71,10 +71,6 @@ def study_orbit_figures(
     return figures
 
 
-def _numeric(values: Sequence[Any]) -> bool:
-    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
-
-
 def _trace(xs: list[Any], ys: list[float | None], axis: str, **kw: Any) -> dict[str, Any]:
     return {"type": "scatter", "x": xs, "y": ys, "xaxis": f"x{axis}", "yaxis": f"y{axis}", **kw}
 
@@ -87,20 +83,8 @@ def study_ranges_figure(
     m from the bit, for a study without axes), one line per value of the other axes, solid for
     the steady window and dotted for the whole run from rest; hover gives the state. The
     position study also shows its reference table (:func:`bhadyn.model.reference_for`)."""
-    good = [
-        r for r in rows if r.get("x_range_mm") is not None or r.get("x_range_whole_mm") is not None
-    ]
-    if study.axes:
-        xkey, others = study.axis_paths[0], study.axis_paths[1:]
-        by_case: dict[str, list[dict[str, Any]]] = {}
-        for r in good:
-            by_case.setdefault(r["case"], []).append(r)
-        chosen = [min(rs, key=lambda r: abs(r["s_m"] - study.position)) for rs in by_case.values()]
-        xlabel = f"{xkey} (at {study.position:g} m from the bit)"
-    else:
-        xkey, others, chosen = "s_m", (), good
-        xlabel = "measuring position from the bit [m]"
-    categorical = not _numeric([r[xkey] for r in chosen])
+    xkey, others, chosen, xlabel = range_rows(study, rows)
+    categorical = not numeric([r[xkey] for r in chosen])
     lines: dict[tuple[str, ...], list[dict[str, Any]]] = {}
     for r in chosen:
         lines.setdefault(tuple(value_label(r[o]) for o in others), []).append(r)

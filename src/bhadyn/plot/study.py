@@ -154,8 +154,30 @@ def _nan(value: Any) -> float:
     return math.nan if value is None else float(value)
 
 
-def _numeric(values: Sequence[Any]) -> bool:
+def numeric(values: Sequence[Any]) -> bool:
+    """Whether every value is a number (not a bool): a numeric axis, else a categorical one."""
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+
+
+def range_rows(
+    study: StudyView, rows: Sequence[dict[str, Any]]
+) -> tuple[str, tuple[str, ...], list[dict[str, Any]], str]:
+    """What a ranges figure draws from a study's ``summary.csv`` rows: the x key (the first
+    axis, or ``s_m`` for a study without axes), the other axes (one line per value), the rows
+    drawn (each case's row nearest the study's position, m from the bit; rows without ranges
+    left out) and the x label."""
+    good = [
+        r for r in rows if r.get("x_range_mm") is not None or r.get("x_range_whole_mm") is not None
+    ]
+    if not study.axes:
+        return "s_m", (), good, "measuring position from the bit [m]"
+    by_case: dict[str, list[dict[str, Any]]] = {}
+    for r in good:
+        by_case.setdefault(r["case"], []).append(r)
+    chosen = [min(rs, key=lambda r: abs(r["s_m"] - study.position)) for rs in by_case.values()]
+    xkey = study.axis_paths[0]
+    xlabel = f"{xkey} (at {study.position:g} m from the bit)"
+    return xkey, tuple(study.axis_paths[1:]), chosen, xlabel
 
 
 def plot_study_ranges(
@@ -169,23 +191,9 @@ def plot_study_ranges(
     markers: the whole run from rest."""
     fig = new_figure(figsize=(9, 3.8), layout="constrained")
     ax_x, ax_y = fig.subplots(1, 2)
-    good = [
-        r for r in rows if r.get("x_range_mm") is not None or r.get("x_range_whole_mm") is not None
-    ]
-    if study.axes:
-        xkey = study.axis_paths[0]
-        others = study.axis_paths[1:]
-        # Rows at the figure position of each case.
-        by_case: dict[str, list[dict[str, Any]]] = {}
-        for r in good:
-            by_case.setdefault(r["case"], []).append(r)
-        chosen = [min(rs, key=lambda r: abs(r["s_m"] - study.position)) for rs in by_case.values()]
-        xlabel = f"{xkey} (at {study.position:g} m from the bit)"
-    else:
-        xkey, others, chosen = "s_m", (), good
-        xlabel = "measuring position from the bit [m]"
+    xkey, others, chosen, xlabel = range_rows(study, rows)
     xs_all = [r[xkey] for r in chosen]
-    categorical = not _numeric(xs_all)
+    categorical = not numeric(xs_all)
     cats = list(dict.fromkeys(value_label(v) for v in xs_all))
     lines: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
     for r in chosen:

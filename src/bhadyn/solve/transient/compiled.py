@@ -20,7 +20,7 @@ from bhadyn.physics import ContactForces
 from bhadyn.solve.transient.compiled_step import constant_matrix, newton_kernel
 from bhadyn.solve.transient.drive import Drive
 from bhadyn.solve.transient.dynamics import Dynamics
-from bhadyn.solve.transient.newton import STEP_ERRORS, Attempt, NewtonPolicy
+from bhadyn.solve.transient.newton import Attempt, NewtonPolicy, Stepper
 from bhadyn.solve.transient.scheme import GeneralizedAlpha, State
 
 FloatArray = NDArray[np.float64]
@@ -32,7 +32,7 @@ __all__ = ["SPIN_TOLERANCE", "CompiledStepper"]
 SPIN_TOLERANCE = 0.02
 
 
-class CompiledStepper:
+class CompiledStepper(Stepper):
     """Solves the steps of a scheme on a system in compiled code (SI, as NewtonStepper)."""
 
     def __init__(
@@ -47,10 +47,11 @@ class CompiledStepper:
         modified: bool = False,
         error_control: bool = False,
     ):
+        super().__init__(
+            scheme, dyn, drive, policy, scale, force_scale, error_control=error_control
+        )
         system: System = dyn.system
-        self.scheme, self.dyn, self.drive, self.policy = scheme, dyn, drive, policy
         self.modified = modified
-        self.force_scale = force_scale
         n_node, n_dof = system.mesh.n_node, system.n_dof
         self.free = np.ascontiguousarray(system.free, dtype=np.int64)
         mask = np.zeros(n_dof, dtype=bool)
@@ -90,9 +91,7 @@ class CompiledStepper:
         self.drag = dyn.drag if dyn.drag is not None else np.zeros(n_node)
         full_scale = np.ones(n_dof)
         full_scale[system.free] = scale
-        self.scale = full_scale
-        self.scale_free = np.asarray(scale, dtype=float)
-        self.controlled = error_control
+        self.full_scale = full_scale  # all DOFs, for the kernel; self.scale: free DOFs
         self.coeffs = np.array([scheme.alpha_m, scheme.alpha_f, scheme.beta, scheme.gamma])
         self.JD = np.zeros((n_node, 6, 6))
         self.JU = np.zeros((max(n_node - 1, 0), 6, 6))
@@ -162,15 +161,7 @@ class CompiledStepper:
             self._no_force, normal[act].copy(), gap[act].copy(), flags[act].copy(), None, None
         )
 
-    def attempt(self, state: State, h: float) -> Attempt:
-        """One step of ``h`` s from ``state`` (as :meth:`NewtonStepper.attempt`)."""
-        try:
-            return self._attempt(state, h)
-        except STEP_ERRORS as exc:
-            why = f"the step from t = {state.t:.6g} s failed: {exc!r}"
-            return Attempt(h, state.q, False, None, 0, 0, error=why)
-
-    def _attempt(self, state: State, h: float) -> Attempt:
+    def _iterate(self, state: State, h: float) -> Attempt:
         t1 = state.t + h
         rate, psi, accel = self.drive.rate(t1), self.drive.angle(t1), self.drive.accel(t1)
         self._constant(h, rate)
@@ -214,7 +205,7 @@ class CompiledStepper:
             self.psi0,
             self.dyn.g_perp,
             self.drag,
-            self.scale,
+            self.full_scale,
             self.policy.tolerance,
             self.force_scale,
             self.policy.max_iterations,
@@ -241,9 +232,4 @@ class CompiledStepper:
         # the end state's contact is the last iterate's (see GeneralizedAlpha.correct)
         contact = self._contact(normal, gap, iterate) if self.act_idx.size else None
         end = State(t1, qn, vn, an, gn, contact) if ok else None
-        err = (
-            self.scheme.error_norm(state, end, h, self.scale_free)
-            if end is not None and self.controlled
-            else 0.0
-        )
-        return Attempt(h, qn, ok, contact, iterations, factorisations, state=end, error_norm=err)
+        return Attempt(h, qn, ok, contact, iterations, factorisations, state=end)

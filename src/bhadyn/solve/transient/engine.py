@@ -42,7 +42,7 @@ from bhadyn.solve.transient.compiled import CompiledStepper
 from bhadyn.solve.transient.control import StepController, StepPolicy, divergence
 from bhadyn.solve.transient.drive import Drive
 from bhadyn.solve.transient.dynamics import Dynamics
-from bhadyn.solve.transient.newton import NewtonPolicy, NewtonStepper
+from bhadyn.solve.transient.newton import NewtonPolicy, NewtonStepper, Stepper
 from bhadyn.solve.transient.output import OutputPolicy, Recorder
 from bhadyn.solve.transient.scheme import GeneralizedAlpha, State, integrator
 from bhadyn.solve.transient.solution import SimulationError, Solution, Status
@@ -149,7 +149,7 @@ def _initial(
 
 def _parts(
     system: System, dyn: Dynamics, drive: Drive, settings: TransientSettings
-) -> tuple[NewtonStepper | CompiledStepper, StepController, OutputPolicy]:
+) -> tuple[Stepper, StepController, OutputPolicy]:
     """The step's solver, the step controller and the output policy of a run: Newton on the
     steps, with the characteristic scales of its convergence test: the
     clearance for lengths, over the shortest element for angles; the static loads, the bow's,
@@ -168,7 +168,7 @@ def _parts(
         1e-12,
     )
     controlled = settings.steps.error_tolerance is not None
-    stepper: NewtonStepper | CompiledStepper = (
+    stepper: Stepper = (
         CompiledStepper(
             settings.scheme,
             dyn,

@@ -8,7 +8,7 @@ what follows.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,7 +21,7 @@ from bhadyn.solve.transient.scheme import GeneralizedAlpha, State
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["STEP_ERRORS", "Attempt", "NewtonPolicy", "NewtonStepper"]
+__all__ = ["STEP_ERRORS", "Attempt", "NewtonPolicy", "NewtonStepper", "Stepper"]
 
 #: Errors of the numerics inside a step that end the run with ``Status.FAILED`` (what was
 #: computed is kept); anything else is a bug and propagates.
@@ -55,11 +55,11 @@ class Attempt:
     error_norm: float = 0.0
 
 
-class NewtonStepper:
-    """Solves the steps of a scheme on a system: predictor, Newton iterations, corrector.
-
-    ``scale`` (per free DOF, m or rad) and ``force_scale`` (N) set the convergence test.
-    """
+class Stepper:
+    """What every stepper shares, the engine's contract ``attempt(state, h) -> Attempt``:
+    an error of the numerics (:data:`STEP_ERRORS`) comes back as ``Attempt.error``, and under
+    error control the attempt carries its local error estimate. A stepper implements
+    :meth:`_iterate` (predictor, Newton iterations, corrector)."""
 
     def __init__(
         self,
@@ -78,18 +78,45 @@ class NewtonStepper:
         self.policy = policy
         self.scale = scale
         self.force_scale = force_scale
-        self.linear = BandedSolver(scheme, dyn)
         self.controlled = error_control
 
     def attempt(self, state: State, h: float) -> Attempt:
         """Newton iterations for a step of ``h`` s from ``state``, and the corrected end state
-        when they converge; an error of the numerics (:data:`STEP_ERRORS`) comes back as
-        ``Attempt.error``."""
+        when they converge."""
         try:
-            return self._iterate(state, h)
+            attempt = self._iterate(state, h)
         except STEP_ERRORS as exc:
             why = f"the step from t = {state.t:.6g} s failed: {exc!r}"
             return Attempt(h, state.q, False, None, 0, 0, error=why)
+        if self.controlled and attempt.state is not None:
+            err = self.scheme.error_norm(state, attempt.state, h, self.scale)
+            return replace(attempt, error_norm=err)
+        return attempt
+
+    def _iterate(self, state: State, h: float) -> Attempt:
+        raise NotImplementedError
+
+
+class NewtonStepper(Stepper):
+    """Solves the steps of a scheme on a system in NumPy, over the sparse system and banded
+    LU (the reference). ``scale`` (per free DOF, m or rad) and ``force_scale`` (N) set the
+    convergence test."""
+
+    def __init__(
+        self,
+        scheme: GeneralizedAlpha,
+        dyn: Dynamics,
+        drive: Drive,
+        policy: NewtonPolicy,
+        scale: FloatArray,
+        force_scale: float,
+        *,
+        error_control: bool = False,
+    ):
+        super().__init__(
+            scheme, dyn, drive, policy, scale, force_scale, error_control=error_control
+        )
+        self.linear = BandedSolver(scheme, dyn)
 
     def _iterate(self, state: State, h: float) -> Attempt:
         scheme, dyn, drive, tol = self.scheme, self.dyn, self.drive, self.policy.tolerance
@@ -125,9 +152,4 @@ class NewtonStepper:
         if converged and not np.all(np.isfinite(qn)):
             converged = False
         end = scheme.correct(dyn, state, qn, h, res) if converged else None
-        err = (
-            scheme.error_norm(state, end, h, self.scale)
-            if end is not None and self.controlled
-            else 0.0
-        )
-        return Attempt(h, qn, converged, res, iterations, factorisations, state=end, error_norm=err)
+        return Attempt(h, qn, converged, res, iterations, factorisations, state=end)
