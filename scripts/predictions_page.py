@@ -42,14 +42,18 @@ def _at(rows: list[dict[str, str]], s: float) -> list[dict[str, str]]:
     return [r for r in rows if abs(float(r["s_m"]) - s) < 1e-9]
 
 
-def _trend(values: list[float | None]) -> str:
-    vals = [v for v in values if v is not None]
-    if len(vals) < 2:
+def _trend(values: list[float | None], axis: list[float]) -> str:
+    pairs = [(a, v) for a, v in zip(axis, values, strict=True) if v is not None]
+    if len(pairs) < 2:
         return "—"
-    steps = [b - a for a, b in zip(vals, vals[1:], strict=False)]
-    if all(d > 0 for d in steps):
+    steps = zip(pairs, pairs[1:], strict=False)
+    falls = [f"{a:g} to {b:g}" for (a, u), (b, v) in steps if v <= u]
+    if not falls:
         return "grows monotonically"
-    return "grows end to end" if vals[-1] > vals[0] else "does not grow"
+    where = f"it falls from {', '.join(falls)}"
+    if pairs[-1][1] > pairs[0][1]:
+        return f"grows end to end, but not monotonically ({where})"
+    return f"does not grow end to end ({where})"
 
 
 def model_section(docs: Path, name: str) -> list[str]:
@@ -123,9 +127,11 @@ def model_section(docs: Path, name: str) -> list[str]:
         if study == "wob":
             vals = [x for x in xs if x is not None]
             change = (max(vals) - min(vals)) / min(vals) if vals else float("nan")
-            checks.append(f"WOB 0–0.69 N changes X at 1.0 m by {100 * change:.1f} % (< 10 %)")
+            verdict = "< 10 %" if change < 0.1 else "not < 10 %"
+            checks.append(f"WOB 0–0.69 N changes X at 1.0 m by {100 * change:.1f} % ({verdict})")
         else:
-            checks.append(f"X at 1.0 m {_trend(xs)} with {label.split(' (')[0]}")
+            axis = [float(r[path]) for r in rows]
+            checks.append(f"X at 1.0 m {_trend(xs, axis)} with {label.split(' (')[0]}")
         if study == "rpm":
             top = max((x for x in xs if x is not None), default=float("nan"))
             full = 2 * CLEARANCE_MM
@@ -134,6 +140,12 @@ def model_section(docs: Path, name: str) -> list[str]:
                 f"({'below' if top < 0.9 * full else 'at'} the full clearance {full:.1f} mm: "
                 f"{'no' if top < 0.9 * full else 'a'} whirl round the clearance; the rig "
                 f"stayed below 2 mm: {'so does the model' if top < 2.0 else 'the model does not'})"
+            )
+            whole = [_f(r.get("x_range_whole_mm")) for r in rows]
+            top_whole = max((x for x in whole if x is not None), default=float("nan"))
+            checks.append(
+                f"largest X at 1.0 m over the whole run from rest (start-up included): "
+                f"{top_whole:.2f} mm ({'below' if top_whole < 2.0 else 'not below'} 2 mm)"
             )
     if checks:
         out += ["Against the study's reported findings (computed from the files above):", ""]

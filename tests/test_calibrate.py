@@ -5,10 +5,12 @@ from __future__ import annotations
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from bhadyn import load_model, simulate
 from bhadyn.analysis import summarize
+from bhadyn.analysis.metrics import trajectory_metrics
 from bhadyn.model import raw_model
 from bhadyn.studies import CalibrationError, calibrate, load_target, parse_fit
 
@@ -161,3 +163,53 @@ def test_cli_calibrate_bad_input_exits_2(tmp_path):
     assert res.exit_code == 2 and "PATH=LO:HI" in res.output
     res = runner.invoke(app, ["calibrate", "no-such-table", "--fit", "damping.alpha=0:1"])
     assert res.exit_code == 2 and "built-in target" in res.output
+
+
+def test_named_states_join_the_residuals(tmp_path):
+    from bhadyn.studies.calibration_cases import residuals
+
+    path = tmp_path / "t.toml"
+    path.write_text(
+        '[target]\nname = "states"\n'
+        '[[target.rows]]\nposition = 0.1\nx_range_mm = 0.35\ny_range_mm = 0.14\n'
+        'state = \'"8" shape swing\'\n'
+        "[[target.rows]]\nposition = 1.0\nx_range_mm = 0.70\ny_range_mm = 0.20\n"
+    )
+    tgt = load_target(path)
+    c, w = 1.5e-3, 2 * np.pi * 100 / 60
+    t = np.arange(0.0, 6.0, 1e-3)
+
+    def measures(y2: float) -> dict:
+        # a back-and-forth x off the wall, with (y2 > 0) or without a twice-a-turn y: an 8 or
+        # a thin line that never crosses itself
+        x = 0.1 * c + 0.35e-3 / 2 * np.sin(w * t)
+        y = -0.5 * c + 0.03e-3 * np.sin(w * t) + y2 * np.sin(2 * w * t)
+        m = trajectory_metrics(t, x, y, clearance=c, rpm=100.0).to_dict()
+        return {**m, "x_range_mm": 0.35 * 1.1, "y_range_mm": 0.14}
+
+    line, eight = measures(0.0), measures(0.05e-3)
+    arc = {**line, "x_range_mm": 0.70, "y_range_mm": 0.20 * 0.9}
+
+    def summary(block):
+        return {
+            "status": "SUCCESS",
+            "positions": [{"s_m": 0.1, **block, "measures": block}, {"s_m": 1.0, **arc}],
+        }
+
+    # ranges alone: X +10 % and Y 0 in the first row, X 0 and Y -10 % in the second
+    plain = residuals([summary(line), summary(line)], tgt)
+    assert plain == pytest.approx([0.1, 0.0, 0.0, -0.1])
+    # with the states: one more residual, for the row that names one (the second names none)
+    missed = residuals([summary(line), summary(line)], tgt, state_weight=2.0)
+    assert missed == pytest.approx([0.1, 0.0, 0.0, -0.1, 2.0])  # 2 x one unit short
+    held = residuals([summary(eight), summary(eight)], tgt, state_weight=2.0)
+    assert held == pytest.approx([0.1, 0.0, 0.0, -0.1, 0.0])
+    # a state name the classifier does not know is refused when the target is read
+    path.write_text(
+        '[target]\nname = "bad"\n[[target.rows]]\nposition = 0.1\nx_range_mm = 0.35\n'
+        'y_range_mm = 0.14\nstate = "figure eight"\n'
+    )
+    with pytest.raises(CalibrationError, match="state = 'figure eight'; allowed"):
+        load_target(path)
+    with pytest.raises(CalibrationError, match="state weight"):
+        calibrate(tgt, ["bows.0.amplitude=0:1 mm"], tmp_path / "c", state_weight=-1.0)

@@ -24,6 +24,7 @@ from bhadyn.analysis.classify import (
     MotionState,
     Thresholds,
     classify,
+    state_miss,
 )
 from bhadyn.analysis.metrics import trajectory_metrics
 from bhadyn.analysis.verdict import classify_trajectory
@@ -286,3 +287,82 @@ def test_a_still_point_off_the_wall_is_dot_like():
     )
     assert result.state is MotionState.DOT_LIKE_CIRCULAR, result.reasons
     assert result.to_dict()["measures"]["forward_backward_ratio"] is None
+
+
+# --- state_miss: how far a trajectory is from a named state --------------------------------
+
+TARGETS = [s for s in MotionState if s is not MotionState.IRREGULAR]
+
+
+@pytest.mark.parametrize("key", list(CASES), ids=str)
+def test_state_miss_is_zero_exactly_when_classify_names_the_state(key):
+    t = times(1000.0, 10)
+    x, y = CASES[key](t, np.random.default_rng(3))
+    m = trajectory_metrics(t, x, y, clearance=C, rpm=RPM)
+    named = classify(m).state
+    for state in TARGETS:
+        miss = state_miss(m, state)
+        assert (miss == 0.0) == (state is named), (state, miss)
+        assert miss >= 0.0
+    # the summary's measures (a plain mapping, with strings among the numbers) give the same
+    as_summary = {**m.to_dict(), "whirl_direction": "none"}
+    for state in TARGETS:
+        assert state_miss(as_summary, state) == pytest.approx(state_miss(m, state))
+
+
+def test_state_miss_counts_each_shortfall_in_its_unit():
+    eight = {
+        "amplitude_over_c": 0.2,
+        "contact_fraction": 0.0,
+        "r_mean_over_c": 0.5,
+        "r_std_over_c": 0.02,
+        "arc_span_deg": 0.0,
+        "angular_span_deg": 20.0,
+        "mean_angle_deg": 6.0,
+        "forward_backward_ratio": 1.2,
+        "self_crossings_per_cycle": 1.0,
+    }
+    assert classify_measures(eight) is MotionState.FIGURE_EIGHT_SWING
+    assert state_miss(eight, MotionState.FIGURE_EIGHT_SWING) == 0.0
+    # no crossing: one unit (half a crossing per cycle) short of the 0.5 needed
+    assert state_miss({**eight, "self_crossings_per_cycle": 0.0}, '"8" shape swing') == 1.0
+    # a sense ratio of 6 is one octave above the balanced bound 3
+    assert state_miss({**eight, "forward_backward_ratio": 6.0}, '"8" shape swing') == (
+        pytest.approx(1.0)
+    )
+    # shortfalls add: an amplitude of 0.1 c is 0.05 c (half a unit) below the 0.15 floor, plus
+    # the missing crossing (on the wall 70 % of the time, so that the dot state does not hold)
+    both = {
+        **eight,
+        "amplitude_over_c": 0.1,
+        "contact_fraction": 0.7,
+        "self_crossings_per_cycle": 0.0,
+    }
+    assert classify_measures(both) is MotionState.IRREGULAR
+    assert state_miss(both, '"8" shape swing') == pytest.approx(0.5 + 1.0)
+    # an arc swing with contact just short of the 0.6 needed: 0.03 / 0.1
+    arc = {**eight, "contact_fraction": 0.57, "arc_span_deg": 25.0, "amplitude_over_c": 0.4}
+    arc["self_crossings_per_cycle"] = 0.0
+    assert state_miss(arc, MotionState.CIRCULAR_ARC_SWING) == pytest.approx(0.3)
+    # the shortfall shrinks as the measure approaches its bound, and vanishes at it
+    misses = [
+        state_miss({**arc, "contact_fraction": f}, MotionState.CIRCULAR_ARC_SWING)
+        for f in (0.3, 0.45, 0.55, 0.6)
+    ]
+    assert misses == sorted(misses, reverse=True) and misses[-1] == 0.0
+    # a small motion off the wall is taken by the dot-like state first: aiming at the 8,
+    # it counts how deep inside the dot state it lies (here the amplitude margin 0.01/0.1)
+    dot = {**eight, "amplitude_over_c": 0.14}
+    assert classify_measures(dot) is MotionState.DOT_LIKE_CIRCULAR
+    assert state_miss(dot, '"8" shape swing') == pytest.approx(0.1 + 0.1)
+    with pytest.raises(ValueError, match="irregular"):
+        state_miss(eight, MotionState.IRREGULAR)
+    with pytest.raises(ValueError):
+        state_miss(eight, "spiral")
+
+
+def classify_measures(measures: dict[str, float]) -> MotionState:
+    """The verdict that :func:`classify` gives measures like these (state_miss is 0 for it)."""
+    hits = [s for s in TARGETS if state_miss(measures, s) == 0.0]
+    assert len(hits) <= 1
+    return hits[0] if hits else MotionState.IRREGULAR

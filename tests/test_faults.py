@@ -143,7 +143,9 @@ def test_a_failed_initial_static_solve_keeps_the_model_and_says_why(tmp_path: Pa
 
 
 def test_a_failed_step_keeps_the_states_so_far(tmp_path: Path):
-    sets = [*COARSE, "solver.newton_max_iterations=1", "solver.dt_min=0.001"]
+    # two Newton iterations at the coarsest step: enough through the first part of the ramp,
+    # too few once the spin and the contacts grow, so the run fails part-way (at ~0.4 s)
+    sets = [*COARSE, "solver.newton_max_iterations=2", "solver.dt_min=0.001"]
     res = CliRunner().invoke(
         app, ["run", *[a for s in sets for a in ("--set", s)], "--out", str(tmp_path)]
     )

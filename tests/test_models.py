@@ -147,3 +147,25 @@ def test_sudden_spin_up_runs():
     # the drive turns at full speed from t = 0: the top's total rotation is −Ω t
     top = sol.u[:, -1, 5]
     assert top[-1] == pytest.approx(-model.operation.rotary_speed * sol.t[-1], rel=1e-9)
+
+
+@pytest.mark.parametrize("name", ["li2020-model", "li2020-rig"])
+def test_shipped_calibrations_are_the_builtin_models_and_fit_their_tables(name):
+    """The committed calibration (docs/calibration/<name>/) is the built-in model, and meets
+    the fit we claim: within 15 % mean |relative error| on its own table in the fitted window,
+    with the states the table names."""
+    import json
+    from pathlib import Path
+
+    docs = Path(__file__).resolve().parents[1] / "docs" / "calibration" / name
+    cal = json.loads((docs / "calibration.json").read_text())
+    shipped = load_model(name)
+    assert load_model(docs / "model.toml").bows == shipped.bows
+    for p in cal["parameters"]:
+        kind, index, field = p["path"].split(".")
+        assert kind == "bows"
+        assert getattr(shipped.bows[int(index)], field) == pytest.approx(p["value"], rel=1e-12)
+    assert cal["mean_abs_relative_error"]["steady"] < 0.15
+    for row in cal["rows"]:
+        if row["state_target"]:
+            assert row["state_steady"] == row["state_target"], row["position_m"]

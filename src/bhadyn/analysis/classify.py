@@ -32,7 +32,7 @@ positive to the right. See ``docs/motion_states.md`` for the reasoning behind ea
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -45,6 +45,7 @@ __all__ = [
     "MotionState",
     "Thresholds",
     "classify",
+    "state_miss",
 ]
 
 
@@ -199,27 +200,47 @@ class _Criterion:
     measure: str
     test: Callable[[float], bool]
     text: str  # the condition, e.g. ">= 0.9"
+    low: float = -math.inf  # the bounds the test checks (for state_miss)
+    high: float = math.inf
 
 
 def _at_least(limit: float) -> _Criterion:
-    return _Criterion("", lambda v: v >= limit, f">= {limit:g}")
+    return _Criterion("", lambda v: v >= limit, f">= {limit:g}", low=limit)
 
 
 def _at_most(limit: float) -> _Criterion:
-    return _Criterion("", lambda v: v <= limit, f"<= {limit:g}")
+    return _Criterion("", lambda v: v <= limit, f"<= {limit:g}", high=limit)
 
 
 def _at_least_or_undefined(limit: float) -> _Criterion:
     # NaN (no motion at all, so no spectrum) passes: a still point has no sense of rotation.
-    return _Criterion("", lambda v: not v < limit, f">= {limit:g} (or undefined: no motion)")
+    return _Criterion(
+        "", lambda v: not v < limit, f">= {limit:g} (or undefined: no motion)", low=limit
+    )
 
 
 def _between(low: float, high: float) -> _Criterion:
-    return _Criterion("", lambda v: low <= v <= high, f"in [{low:g}, {high:g}]")
+    return _Criterion("", lambda v: low <= v <= high, f"in [{low:g}, {high:g}]", low, high)
 
 
 def _on(measure: str, criterion: _Criterion) -> _Criterion:
-    return _Criterion(measure, criterion.test, criterion.text)
+    return _Criterion(measure, criterion.test, criterion.text, criterion.low, criterion.high)
+
+
+#: The unit in which :func:`state_miss` counts a criterion's shortfall, per measure: a tenth
+#: of the clearance or of the samples, 10 degrees, half a crossing per cycle; the sense ratio
+#: is compared in octaves (log2), as its bounds are reciprocal.
+_MISS_UNIT = {
+    "amplitude_over_c": 0.1,
+    "contact_fraction": 0.1,
+    "r_mean_over_c": 0.1,
+    "radial_variation": 0.05,
+    "arc_span_deg": 10.0,
+    "angular_span_deg": 10.0,
+    "mean_angle_deg": 10.0,
+    "self_crossings_per_cycle": 0.5,
+}
+_LOG_MEASURES = frozenset({"forward_backward_ratio"})
 
 
 def _measures(metrics: TrajectoryMetrics) -> dict[str, float]:
@@ -297,6 +318,115 @@ def _rules(th: Thresholds) -> list[tuple[MotionState, list[_Criterion]]]:
             ],
         ),
     ]
+
+
+def _shortfall(criterion: _Criterion, value: float, margin: float = 0.0) -> float:
+    """How far ``value`` lies outside the criterion's bounds, each moved ``margin`` units
+    inward, in the measure's unit (0 inside); NaN counts as one unit outside unless the
+    criterion lets it pass."""
+    if margin == 0.0 and criterion.test(value):
+        return 0.0
+    if not math.isfinite(value):
+        return 0.0 if criterion.test(value) else 1.0
+    if criterion.measure in _LOG_MEASURES:
+        v = math.log2(max(value, 1e-12))
+        lo = math.log2(criterion.low) if criterion.low > 0 else -math.inf
+        hi = math.log2(criterion.high) if math.isfinite(criterion.high) else math.inf
+        return max(lo + margin - v, v - hi + margin, 0.0)
+    unit = _MISS_UNIT.get(criterion.measure, 1.0)
+    room = margin * unit
+    return max(criterion.low + room - value, value - criterion.high + room, 0.0) / unit
+
+
+def _surplus(criteria: list[_Criterion], measures: dict[str, float]) -> float:
+    """How deep inside all its criteria a state is: the smallest margin, in the units of
+    :func:`_shortfall` (the distance to leave that state)."""
+    margins = []
+    for c in criteria:
+        v = measures[c.measure]
+        if not math.isfinite(v):
+            margins.append(1.0)
+            continue
+        if c.measure in _LOG_MEASURES:
+            v = math.log2(max(v, 1e-12))
+            lo = math.log2(c.low) if c.low > 0 else -math.inf
+            hi = math.log2(c.high) if math.isfinite(c.high) else math.inf
+            margins.append(min(v - lo, hi - v))
+        else:
+            margins.append(min(v - c.low, c.high - v) / _MISS_UNIT.get(c.measure, 1.0))
+    return max(min(margins), 0.0)
+
+
+def state_miss(
+    metrics: TrajectoryMetrics | Mapping[str, float],
+    state: MotionState | str,
+    *,
+    thresholds: Thresholds = DEFAULT_THRESHOLDS,
+    margin: float = 0.0,
+) -> float:
+    """How far a trajectory is from being classified as ``state``: 0 when :func:`classify`
+    names it, else a positive number that shrinks as it approaches (dimensionless).
+
+    It is the sum of the shortfalls of ``state``'s criteria that fail, each in a unit of its
+    measure (0.1 for fractions of c or of the samples, 10° for angles, half a crossing per
+    cycle, an octave of the sense ratio), plus, where an earlier state in the decision order
+    would take the trajectory first, the margin by which that state holds. A calibration adds
+    it to its residuals, so that a fit keeps the named states (``docs/calibration.md``).
+
+    Parameters
+    ----------
+    metrics
+        The trajectory's measures, or the ``measures`` mapping a run's summary holds.
+    state
+        The state wanted (:class:`MotionState` or its printed name); ``irregular`` is not a
+        target.
+    thresholds
+        The criteria's thresholds.
+    margin
+        Ask for ``state`` with room to spare: each of its criteria must hold by this many
+        units (0.1 c, 10°, half a crossing, an octave ...), and an earlier state that takes
+        the trajectory counts this much more. With a margin > 0 the miss is 0 only well
+        inside the state, so that a small change of the model does not lose it.
+
+    Returns
+    -------
+    float
+        0.0 when the verdict is ``state`` (with a margin: and holds by it); otherwise > 0.
+
+    Examples
+    --------
+    >>> m = {"amplitude_over_c": 0.2, "contact_fraction": 0.0, "r_mean_over_c": 0.5,
+    ...      "radial_variation": 0.05, "arc_span_deg": 0.0, "angular_span_deg": 20.0,
+    ...      "mean_angle_deg": 6.0, "forward_backward_ratio": 1.2,
+    ...      "self_crossings_per_cycle": 0.0}
+    >>> round(state_miss(m, '"8" shape swing'), 3)    # crosses itself 0 times: 1 unit short
+    1.0
+    >>> state_miss({**m, "self_crossings_per_cycle": 1.0}, '"8" shape swing')
+    0.0
+    """
+    wanted = MotionState(state)
+    if wanted is MotionState.IRREGULAR:
+        raise ValueError("irregular is not a state to aim at")
+    if isinstance(metrics, TrajectoryMetrics):
+        measures = _measures(metrics)
+    else:
+        given = {k: float(v) for k, v in metrics.items() if isinstance(v, (int, float))}
+        names = ("r_mean_over_c", "r_std_over_c", *_MISS_UNIT, *_LOG_MEASURES)
+        measures = {k: given.get(k, math.nan) for k in names}
+        if "radial_variation" in given:
+            measures["radial_variation"] = given["radial_variation"]
+        else:
+            r_mean, r_std = measures["r_mean_over_c"], measures["r_std_over_c"]
+            measures["radial_variation"] = r_std / r_mean if r_mean > 0.0 else math.nan
+    miss = 0.0
+    for st, criteria in _rules(thresholds):
+        if st is wanted:
+            return miss + sum(_shortfall(c, measures[c.measure], margin) for c in criteria)
+        if all(c.test(measures[c.measure]) for c in criteria):
+            # an earlier state takes it: count how deep inside that state it lies (at least
+            # a small step, so that the miss is never 0 while the verdict differs)
+            miss += max(_surplus(criteria, measures), 0.05) + margin
+    raise ValueError(f"unknown state {state!r}")  # pragma: no cover - every state has a rule
 
 
 def _describe(criterion: _Criterion, value: float) -> str:

@@ -73,6 +73,25 @@ def calibrate(
             "seeds the least-squares fit.",
         ),
     ] = 0,
+    state_weight: Annotated[
+        float,
+        typer.Option(
+            "--state-weight",
+            min=0.0,
+            help="Weight of the motion states the target names: how far each row is from "
+            "its named state joins the residuals (0: fit the ranges alone).",
+        ),
+    ] = 1.0,
+    state_margin: Annotated[
+        float,
+        typer.Option(
+            "--state-margin",
+            min=0.0,
+            max=1.0,
+            help="How far inside its named state a row must be (units of 0.1 clearance, 10°, "
+            "half a crossing per cycle): room so that the fit does not sit on a threshold.",
+        ),
+    ] = 0.1,
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("bhadyn-calibration"),
     as_json: JsonOpt = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress output.")] = False,
@@ -108,6 +127,8 @@ def calibrate(
                 max_iterations=max_iterations,
                 loss=loss,
                 starts=starts,
+                state_weight=state_weight,
+                state_margin=state_margin,
                 callback=progress,
             )
     except (CalibrationError, StudyError, ModelError) as exc:

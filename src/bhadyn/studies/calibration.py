@@ -98,6 +98,9 @@ class CalibrationResult:
     loss: str = "linear"
     #: the multi-start points (parameter values, cost, mean |relative error|), if any
     scan: list[dict[str, Any]] = field(default_factory=list)
+    #: weight of the state residuals (0: the ranges alone) and the margin they ask for
+    state_weight: float = 0.0
+    state_margin: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """``calibration.json``: the fit, its parameters (SI) with standard errors, the
@@ -108,6 +111,8 @@ class CalibrationResult:
                 "target_source": self.target.source,
                 "method": "scipy.optimize.least_squares (trf, bounded, relative residuals)",
                 "loss": self.loss,
+                "state_weight": self.state_weight,
+                "state_margin": self.state_margin,
                 "parameters": [
                     {
                         "path": p.path,
@@ -144,6 +149,8 @@ def calibrate(
     loss: str = "linear",
     starts: int = 0,
     seed: int = 0,
+    state_weight: float = 1.0,
+    state_margin: float = 0.1,
     callback: Callable[[StudyEvent], None] | None = None,
     figure: bool = True,
 ) -> CalibrationResult:
@@ -167,6 +174,14 @@ def calibrate(
         parallel batch, reproducible by ``seed``) besides the start value, and start the
         trust region from the best of them: the objective of a contact problem can have
         several minima
+    state_weight : weight of the state residuals: for each row that names a motion state,
+        ``state_weight`` × :func:`bhadyn.analysis.classify.state_miss` (0 when the classifier
+        names the row's state) joins the residuals, so that the fit keeps the named states;
+        0 fits the ranges alone. The reported mean |relative error| is over X and Y only.
+    state_margin : how far inside its named state a row must be for its state residual to
+        vanish, in the units of :func:`~bhadyn.analysis.classify.state_miss` (0.1 c, 10°, half
+        a crossing per cycle, an octave of the sense ratio): room so that the calibrated
+        model does not sit on a threshold
     """
     from scipy.optimize import least_squares
 
@@ -182,6 +197,10 @@ def calibrate(
     params = tuple(f if isinstance(f, FitParameter) else parse_fit(f, base) for f in fits)
     if not params:
         raise CalibrationError("give at least one --fit PATH=LO:HI")
+    if not (math.isfinite(state_weight) and state_weight >= 0.0):
+        raise CalibrationError(f"state weight {state_weight!r}; allowed: a number >= 0")
+    if not (math.isfinite(state_margin) and 0.0 <= state_margin <= 1.0):
+        raise CalibrationError(f"state margin {state_margin!r}; allowed: 0 to 1")
     if loss not in LOSSES:
         raise CalibrationError(f"loss {loss!r}; allowed: {', '.join(LOSSES)}")
     if len({p.path for p in params}) != len(params):
@@ -197,6 +216,7 @@ def calibrate(
     client, owned = dask_client(scheduler) if scheduler is not None else (None, False)
     ev = Evaluator(tgt, base, params, out_dir, workers, client, callback)
     history: list[dict[str, Any]] = []
+    n_ranges = 2 * len(tgt.rows)  # X and Y per row; the state residuals follow
     cache: dict[tuple[float, ...], NDArray[np.float64]] = {}
 
     def key(u: NDArray[np.float64]) -> tuple[float, ...]:
@@ -206,17 +226,18 @@ def calibrate(
         todo = [u for u in points if key(u) not in cache]
         if todo:
             for u, sums in zip(todo, ev.summaries(todo), strict=True):
-                cache[key(u)] = residuals(sums, tgt)
+                cache[key(u)] = residuals(sums, tgt, state_weight, state_margin)
         return [cache[key(u)] for u in points]
 
     def fun(u: NDArray[np.float64]) -> NDArray[np.float64]:
         r = batch([u])[0]
-        history.append(
-            {
-                **{p.path: p.value(float(x)) for p, x in zip(params, u, strict=True)},
-                "mean_abs_relative_error": float(np.mean(np.abs(r))),
-            }
-        )
+        entry = {
+            **{p.path: p.value(float(x)) for p, x in zip(params, u, strict=True)},
+            "mean_abs_relative_error": float(np.mean(np.abs(r[:n_ranges]))),
+        }
+        if r.size > n_ranges:
+            entry["state_miss"] = float(np.sum(r[n_ranges:]))
+        history.append(entry)
         return r
 
     def jac(u: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -250,7 +271,7 @@ def calibrate(
                     {
                         **{p.path: p.value(float(x)) for p, x in zip(params, u, strict=True)},
                         "cost": c,
-                        "mean_abs_relative_error": float(np.mean(np.abs(r))),
+                        "mean_abs_relative_error": float(np.mean(np.abs(r[:n_ranges]))),
                     }
                 )
             start_u = np.asarray(points[int(np.argmin(costs))], dtype=float)
@@ -273,7 +294,10 @@ def calibrate(
     finally:
         if owned and client is not None:
             client.close()
-    r = cache[key(u_best)]
+    # the uncertainty is that of the ranges: the state residuals are 0 at a point that keeps
+    # the named states, and their jumps would pass for a steep, well-determined objective
+    r = cache[key(u_best)][:n_ranges]
+    J = J[:n_ranges]
     m, n = r.size, len(params)
     widths = np.array([p.high - p.low for p in params])
     std: dict[str, float] = {}
@@ -311,6 +335,8 @@ def calibrate(
         message=str(sol.message),
         loss=loss,
         scan=scan,
+        state_weight=state_weight,
+        state_margin=state_margin,
     )
     _write_outputs(result, out_dir, figure)
     return result

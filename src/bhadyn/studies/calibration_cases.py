@@ -129,7 +129,8 @@ INVALID_RESIDUAL = 10.0
 
 
 def computed_at(summary: Mapping[str, Any], row: TargetRow, window: str) -> dict[str, Any]:
-    """X, Y (mm) and state at the row's position in ``window`` of a case summary."""
+    """X, Y (mm), state and the classifier's measures at the row's position in ``window`` of
+    a case summary."""
     if summary.get("status") != "SUCCESS":
         raise CalibrationError(
             f"a calibration case did not complete: {summary.get('message', 'no summary')}"
@@ -140,16 +141,31 @@ def computed_at(summary: Mapping[str, Any], row: TargetRow, window: str) -> dict
         "x_range_mm": block.get("x_range_mm"),
         "y_range_mm": block.get("y_range_mm"),
         "state": block.get("state"),
+        "measures": block.get("measures", {}),
     }
 
 
-def residuals(summaries: Sequence[Mapping[str, Any]], target: Target) -> NDArray[np.float64]:
-    """The relative errors of X and Y, row by row, of the case ``summaries`` of one point
-    (:data:`INVALID_RESIDUAL` for both of a row whose model is invalid)."""
+def residuals(
+    summaries: Sequence[Mapping[str, Any]],
+    target: Target,
+    state_weight: float = 0.0,
+    state_margin: float = 0.0,
+) -> NDArray[np.float64]:
+    """The residuals of one point from its case ``summaries``: first the relative errors of X
+    and Y, row by row (:data:`INVALID_RESIDUAL` for both of a row whose model is invalid);
+    then, if ``state_weight`` > 0, one per row that names a state: ``state_weight`` times
+    :func:`bhadyn.analysis.classify.state_miss` of the row's window, asked with
+    ``state_margin`` (0 when the state is the one named, and holds by that margin)."""
+    from bhadyn.analysis.classify import state_miss
+
     res: list[float] = []
+    states: list[float] = []
     for row, summary in zip(target.rows, summaries, strict=True):
+        named = state_weight > 0.0 and row.state not in (None, "irregular")
         if summary.get("status") == "INVALID":
             res.extend([INVALID_RESIDUAL, INVALID_RESIDUAL])
+            if named:
+                states.append(INVALID_RESIDUAL)
             continue
         c = computed_at(summary, row, row.window)
         for key in ("x_range_mm", "y_range_mm"):
@@ -157,4 +173,7 @@ def residuals(summaries: Sequence[Mapping[str, Any]], target: Target) -> NDArray
             if value is None or not math.isfinite(float(value)):
                 raise CalibrationError(f"no {key} at s = {row.position} m in a calibration case")
             res.append((float(value) - getattr(row, key)) / getattr(row, key))
-    return np.asarray(res)
+        if named:
+            miss = state_miss(c["measures"], str(row.state), margin=state_margin)
+            states.append(state_weight * miss)
+    return np.asarray(res + states)

@@ -123,12 +123,21 @@ def _row_from_mapping(raw: Mapping[str, Any], where: str) -> TargetRow:
         position = float(raw["position"])
     except (TypeError, ValueError):
         raise CalibrationError(f"{where}: position = {raw['position']!r} is not a number") from None
+    state = raw.get("state")
+    if state is not None:
+        from bhadyn.analysis.classify import MotionState
+
+        names = [m.value for m in MotionState]
+        if str(state) not in names:
+            raise CalibrationError(
+                f"{where}: state = {state!r}; allowed: {', '.join(repr(n) for n in names)}"
+            )
     return TargetRow(
         set=dict(sets),
         position=position,
         x_range_mm=_positive("x_range_mm", raw["x_range_mm"], where),
         y_range_mm=_positive("y_range_mm", raw["y_range_mm"], where),
-        state=raw.get("state"),
+        state=None if state is None else str(state),
         window=window,
         label=str(raw.get("label", "")),
     )
