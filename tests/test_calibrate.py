@@ -204,6 +204,20 @@ def test_named_states_join_the_residuals(tmp_path):
     assert missed == pytest.approx([0.1, 0.0, 0.0, -0.1, 2.0])  # 2 x one unit short
     held = residuals([summary(eight), summary(eight)], tgt, state_weight=2.0)
     assert held == pytest.approx([0.1, 0.0, 0.0, -0.1, 0.0])
+    # a margin asks for more than the verdict: the 8 crosses itself 0.9 times a cycle, 0.8
+    # units above the 0.5 floor, so a margin of 0.9 misses (the weight times state_miss)
+    from bhadyn.analysis.classify import state_miss
+
+    wanted = state_miss(eight, '"8" shape swing', margin=0.9)
+    assert wanted >= 0.1 - 1e-9
+    assert residuals([summary(eight)] * 2, tgt, 2.0, 0.9)[-1] == pytest.approx(2.0 * wanted)
+    # the summary's verdict stands where its measures lost an infinite ratio to JSON (null)
+    whirl = {**eight, "forward_backward_ratio": None, "state": '"8" shape swing'}
+    assert residuals([summary(whirl)] * 2, tgt, 2.0)[-1] == 0.0
+    # a point whose model is invalid: the penalty on every range and, weighted, on the state
+    invalid = {"status": "INVALID", "message": "a bow that does not fit"}
+    bad = residuals([invalid, invalid], tgt, state_weight=2.0)
+    assert bad == pytest.approx([10.0, 10.0, 10.0, 10.0, 20.0])
     # a state name the classifier does not know is refused when the target is read
     path.write_text(
         '[target]\nname = "bad"\n[[target.rows]]\nposition = 0.1\nx_range_mm = 0.35\n'
@@ -213,3 +227,15 @@ def test_named_states_join_the_residuals(tmp_path):
         load_target(path)
     with pytest.raises(CalibrationError, match="state weight"):
         calibrate(tgt, ["bows.0.amplitude=0:1 mm"], tmp_path / "c", state_weight=-1.0)
+    with pytest.raises(CalibrationError, match="state margin"):
+        calibrate(tgt, ["bows.0.amplitude=0:1 mm"], tmp_path / "c", state_margin=2.0)
+    from typer.testing import CliRunner
+
+    from bhadyn.cli.app import app
+
+    runner = CliRunner()
+    for flag, value in (("--state-weight", "-1"), ("--state-margin", "1.5")):
+        res = runner.invoke(
+            app, ["calibrate", "li2020-model", "--fit", "damping.alpha=0:1", flag, value]
+        )
+        assert res.exit_code == 2 and flag in res.output, res.output

@@ -310,18 +310,22 @@ def test_state_miss_is_zero_exactly_when_classify_names_the_state(key):
         assert state_miss(as_summary, state) == pytest.approx(state_miss(m, state))
 
 
+#: The measures of an "8" shape swing off the wall (a summary's mapping form).
+EIGHT = {
+    "amplitude_over_c": 0.2,
+    "contact_fraction": 0.0,
+    "r_mean_over_c": 0.5,
+    "r_std_over_c": 0.02,
+    "arc_span_deg": 0.0,
+    "angular_span_deg": 20.0,
+    "mean_angle_deg": 6.0,
+    "forward_backward_ratio": 1.2,
+    "self_crossings_per_cycle": 1.0,
+}
+
+
 def test_state_miss_counts_each_shortfall_in_its_unit():
-    eight = {
-        "amplitude_over_c": 0.2,
-        "contact_fraction": 0.0,
-        "r_mean_over_c": 0.5,
-        "r_std_over_c": 0.02,
-        "arc_span_deg": 0.0,
-        "angular_span_deg": 20.0,
-        "mean_angle_deg": 6.0,
-        "forward_backward_ratio": 1.2,
-        "self_crossings_per_cycle": 1.0,
-    }
+    eight = dict(EIGHT)
     assert classify_measures(eight) is MotionState.FIGURE_EIGHT_SWING
     assert state_miss(eight, MotionState.FIGURE_EIGHT_SWING) == 0.0
     # no crossing: one unit (half a crossing per cycle) short of the 0.5 needed
@@ -366,3 +370,55 @@ def classify_measures(measures: dict[str, float]) -> MotionState:
     hits = [s for s in TARGETS if state_miss(measures, s) == 0.0]
     assert len(hits) <= 1
     return hits[0] if hits else MotionState.IRREGULAR
+
+
+def test_state_miss_with_a_margin_asks_for_room_inside_the_state():
+    eight = {
+        **EIGHT,
+        "amplitude_over_c": 0.3,
+        "forward_backward_ratio": 1.0,
+        "self_crossings_per_cycle": 0.55,
+    }
+    assert state_miss(eight, '"8" shape swing') == 0.0
+    # 0.55 crossings is 0.1 units inside the 0.5 floor: a margin of 0.2 wants 0.6
+    assert state_miss(eight, '"8" shape swing', margin=0.2) == pytest.approx(0.1)
+    held = {**eight, "self_crossings_per_cycle": 1.0}
+    assert state_miss(held, "\"8\" shape swing", margin=0.2) == 0.0
+    # an arc swing 0.05 c above the resting state's amplitude: inside the arc with room, but
+    # resting contact is 0.05 units away, so a margin of 0.2 counts the 0.15 missing
+    arc = {
+        **eight,
+        "amplitude_over_c": 0.105,
+        "contact_fraction": 0.95,
+        "arc_span_deg": 60.0,
+        "angular_span_deg": 60.0,
+        "mean_angle_deg": 40.0,
+        "self_crossings_per_cycle": 0.0,
+    }
+    assert state_miss(arc, MotionState.CIRCULAR_ARC_SWING) == 0.0
+    assert state_miss(arc, MotionState.CIRCULAR_ARC_SWING, margin=0.2) == pytest.approx(0.15)
+    # once resting contact takes it, the margin is added to how deep inside it lies (floor 0.05)
+    rest = {**arc, "amplitude_over_c": 0.095}
+    assert state_miss(rest, MotionState.CIRCULAR_ARC_SWING) == pytest.approx(0.05)
+    assert state_miss(rest, MotionState.CIRCULAR_ARC_SWING, margin=0.2) == pytest.approx(0.25)
+
+
+def test_state_miss_caps_one_sided_sense_ratios():
+    whirl = {
+        "amplitude_over_c": 1.9,
+        "contact_fraction": 0.9,
+        "r_mean_over_c": 0.95,
+        "r_std_over_c": 0.02,
+        "arc_span_deg": 360.0,
+        "angular_span_deg": 360.0,
+        "mean_angle_deg": 0.0,
+        "forward_backward_ratio": math.inf,  # all the energy clockwise
+        "self_crossings_per_cycle": 0.0,
+    }
+    assert state_miss(whirl, MotionState.FORWARD_WHIRL) == 0.0
+    # the ratio 0 (all counter-clockwise) is 8 octaves out, like infinity: finite, and the
+    # same distance from the balanced band [1/3, 3] either way
+    swing = {**whirl, "angular_span_deg": 30.0, "arc_span_deg": 30.0, "mean_angle_deg": 20.0}
+    cw = state_miss({**swing, "forward_backward_ratio": math.inf}, "circular arc swing")
+    ccw = state_miss({**swing, "forward_backward_ratio": 0.0}, "circular arc swing")
+    assert cw == pytest.approx(ccw) == pytest.approx(8.0 - math.log2(3.0))

@@ -320,18 +320,35 @@ def _rules(th: Thresholds) -> list[tuple[MotionState, list[_Criterion]]]:
     ]
 
 
+#: Sense ratios are compared in octaves, capped at this many either side (a ratio of 0 or of
+#: infinity, energy in one sense only, is 8 octaves from balanced, not infinitely far).
+_LOG_CAP = 8.0
+
+
+def _log_bounds(criterion: _Criterion) -> tuple[float, float]:
+    lo = math.log2(criterion.low) if criterion.low > 0 else -math.inf
+    hi = math.log2(criterion.high) if math.isfinite(criterion.high) else math.inf
+    return lo, hi
+
+
+def _octaves(value: float) -> float:
+    """log2 of a ratio, capped at ±:data:`_LOG_CAP` (0 and infinity included)."""
+    if value <= 0.0:
+        return -_LOG_CAP
+    return min(max(math.log2(value), -_LOG_CAP), _LOG_CAP)
+
+
 def _shortfall(criterion: _Criterion, value: float, margin: float = 0.0) -> float:
     """How far ``value`` lies outside the criterion's bounds, each moved ``margin`` units
     inward, in the measure's unit (0 inside); NaN counts as one unit outside unless the
     criterion lets it pass."""
+    if math.isnan(value):
+        return 0.0 if criterion.test(value) else 1.0
     if margin == 0.0 and criterion.test(value):
         return 0.0
-    if not math.isfinite(value):
-        return 0.0 if criterion.test(value) else 1.0
     if criterion.measure in _LOG_MEASURES:
-        v = math.log2(max(value, 1e-12))
-        lo = math.log2(criterion.low) if criterion.low > 0 else -math.inf
-        hi = math.log2(criterion.high) if math.isfinite(criterion.high) else math.inf
+        lo, hi = _log_bounds(criterion)
+        v = _octaves(value)
         return max(lo + margin - v, v - hi + margin, 0.0)
     unit = _MISS_UNIT.get(criterion.measure, 1.0)
     room = margin * unit
@@ -344,14 +361,11 @@ def _surplus(criteria: list[_Criterion], measures: dict[str, float]) -> float:
     margins = []
     for c in criteria:
         v = measures[c.measure]
-        if not math.isfinite(v):
+        if math.isnan(v):
             margins.append(1.0)
-            continue
-        if c.measure in _LOG_MEASURES:
-            v = math.log2(max(v, 1e-12))
-            lo = math.log2(c.low) if c.low > 0 else -math.inf
-            hi = math.log2(c.high) if math.isfinite(c.high) else math.inf
-            margins.append(min(v - lo, hi - v))
+        elif c.measure in _LOG_MEASURES:
+            lo, hi = _log_bounds(c)
+            margins.append(min(_octaves(v) - lo, hi - _octaves(v)))
         else:
             margins.append(min(v - c.low, c.high - v) / _MISS_UNIT.get(c.measure, 1.0))
     return max(min(margins), 0.0)
@@ -376,7 +390,9 @@ def state_miss(
     Parameters
     ----------
     metrics
-        The trajectory's measures, or the ``measures`` mapping a run's summary holds.
+        The trajectory's measures, or the ``measures`` mapping a run's summary holds (JSON
+        writes an infinite sense ratio as null, which this reads as undefined: compare with
+        the summary's own ``state`` where that matters, as the calibration does).
     state
         The state wanted (:class:`MotionState` or its printed name); ``irregular`` is not a
         target.
@@ -384,9 +400,11 @@ def state_miss(
         The criteria's thresholds.
     margin
         Ask for ``state`` with room to spare: each of its criteria must hold by this many
-        units (0.1 c, 10°, half a crossing, an octave ...), and an earlier state that takes
-        the trajectory counts this much more. With a margin > 0 the miss is 0 only well
-        inside the state, so that a small change of the model does not lose it.
+        units (0.1 c, 10°, half a crossing, an octave ...), an earlier state that takes the
+        trajectory counts this much more, and one that is less than this many units (summed
+        over its criteria) from taking it counts the difference. With a margin > 0 the miss
+        is 0 only well inside the state, so that a small change of the model does not lose
+        it.
 
     Returns
     -------
@@ -422,10 +440,14 @@ def state_miss(
     for st, criteria in _rules(thresholds):
         if st is wanted:
             return miss + sum(_shortfall(c, measures[c.measure], margin) for c in criteria)
-        if all(c.test(measures[c.measure]) for c in criteria):
+        distance = sum(_shortfall(c, measures[c.measure]) for c in criteria)
+        if distance == 0.0:
             # an earlier state takes it: count how deep inside that state it lies (at least
             # a small step, so that the miss is never 0 while the verdict differs)
             miss += max(_surplus(criteria, measures), 0.05) + margin
+        elif distance < margin:
+            # an earlier state is within the margin of taking it
+            miss += margin - distance
     raise ValueError(f"unknown state {state!r}")  # pragma: no cover - every state has a rule
 
 

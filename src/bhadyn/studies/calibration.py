@@ -236,7 +236,7 @@ def calibrate(
             "mean_abs_relative_error": float(np.mean(np.abs(r[:n_ranges]))),
         }
         if r.size > n_ranges:
-            entry["state_miss"] = float(np.sum(r[n_ranges:]))
+            entry["state_residual"] = float(np.sum(r[n_ranges:]))
         history.append(entry)
         return r
 
@@ -272,6 +272,11 @@ def calibrate(
                         **{p.path: p.value(float(x)) for p, x in zip(params, u, strict=True)},
                         "cost": c,
                         "mean_abs_relative_error": float(np.mean(np.abs(r[:n_ranges]))),
+                        **(
+                            {"state_residual": float(np.sum(r[n_ranges:]))}
+                            if r.size > n_ranges
+                            else {}
+                        ),
                     }
                 )
             start_u = np.asarray(points[int(np.argmin(costs))], dtype=float)

@@ -165,7 +165,7 @@ def residuals(
         if summary.get("status") == "INVALID":
             res.extend([INVALID_RESIDUAL, INVALID_RESIDUAL])
             if named:
-                states.append(INVALID_RESIDUAL)
+                states.append(state_weight * INVALID_RESIDUAL)
             continue
         c = computed_at(summary, row, row.window)
         for key in ("x_range_mm", "y_range_mm"):
@@ -174,6 +174,9 @@ def residuals(
                 raise CalibrationError(f"no {key} at s = {row.position} m in a calibration case")
             res.append((float(value) - getattr(row, key)) / getattr(row, key))
         if named:
-            miss = state_miss(c["measures"], str(row.state), margin=state_margin)
+            if state_margin == 0.0 and c["state"] == row.state:
+                miss = 0.0  # the verdict itself (its measures lost an infinite ratio to JSON)
+            else:
+                miss = state_miss(c["measures"], str(row.state), margin=state_margin)
             states.append(state_weight * miss)
     return np.asarray(res + states)
