@@ -56,6 +56,17 @@ def _trend(values: list[float | None], axis: list[float]) -> str:
     return f"does not grow end to end ({where})"
 
 
+#: What a reader must know about how a model's calibration was chosen (docs/calibration.md).
+CAVEATS = {
+    "li2020-rig": (
+        "Of two minima of the rig's fit with similar residuals (10.0 % and 12.1 %), this is "
+        "the one whose rpm prediction grows with speed as the paper's words say; the other "
+        "predicts X at 1.0 m falling from 1.50 to 1.40 mm over 100-700 r/min. The choice "
+        "used that qualitative finding, none of the blind numbers."
+    ),
+}
+
+
 def model_section(docs: Path, name: str) -> list[str]:
     out = [f"## `{name}`", ""]
     cal = json.loads((docs / "calibration" / name / "calibration.json").read_text())
@@ -63,6 +74,7 @@ def model_section(docs: Path, name: str) -> list[str]:
         f"Calibrated by `bhadyn calibrate {name}` (`scripts/calibrate_builtins.sh`); "
         f"files in `docs/calibration/{name}/`.",
         "",
+        *([CAVEATS[name], ""] if name in CAVEATS else []),
         "| parameter | value | standard error |",
         "|---|---|---|",
     ]
