@@ -59,10 +59,10 @@ def _trend(values: list[float | None], axis: list[float]) -> str:
 #: What a reader must know about how a model's calibration was chosen (docs/calibration.md).
 CAVEATS = {
     "li2020-rig": (
-        "Of two minima of the rig's fit with similar residuals (10.0 % and 12.1 %), this is "
-        "the one whose rpm prediction grows with speed as the paper's words say; the other "
-        "predicts X at 1.0 m falling from 1.50 to 1.40 mm over 100-700 r/min. The choice "
-        "used that qualitative finding, none of the blind numbers."
+        "Of two minima of the rig's fit with similar residuals, this is the one whose rpm "
+        "prediction grows with speed as the paper's words say; the other predicts X at 1.0 m "
+        "falling with speed (docs/calibration.md, 'How the fits were found'). The choice used "
+        "that qualitative finding, none of the blind numbers."
     ),
 }
 

@@ -46,13 +46,20 @@ def serial(model, tmp_path_factory):
     return out
 
 
-def test_the_worker_writes_the_same_files_as_the_command(model, serial, tmp_path):
+def _run_with_workers(model, out, before=None) -> dict:
+    """run_job with a fresh output worker (``before(workers)`` first, if given), closed after."""
     workers = OutputWorkers.start()
     assert workers is not None
+    if before is not None:
+        before(workers)
     try:
-        summary = run_job(model, tmp_path, duration=DURATION, workers=workers)
+        return run_job(model, out, duration=DURATION, workers=workers)
     finally:
         workers.close()
+
+
+def test_the_worker_writes_the_same_files_as_the_command(model, serial, tmp_path):
+    summary = _run_with_workers(model, tmp_path)
     assert _written(tmp_path) == _written(serial) == FILES
     assert _summary(tmp_path) == _summary(serial)
     assert summary["status"] == "SUCCESS" and "figures_error" not in summary
@@ -65,14 +72,11 @@ def test_the_worker_writes_the_same_files_as_the_command(model, serial, tmp_path
 
 
 def test_a_dead_worker_leaves_the_work_to_the_command(model, serial, tmp_path):
-    workers = OutputWorkers.start()
-    assert workers is not None
-    os.kill(workers._proc.pid, signal.SIGKILL)
-    workers._proc.join(5)
-    try:
-        run_job(model, tmp_path, duration=DURATION, workers=workers)
-    finally:
-        workers.close()
+    def kill(workers):
+        os.kill(workers._proc.pid, signal.SIGKILL)
+        workers._proc.join(5)
+
+    _run_with_workers(model, tmp_path, before=kill)
     assert _written(tmp_path) == FILES
     assert _summary(tmp_path) == _summary(serial)
 
@@ -82,12 +86,7 @@ def test_a_figure_that_fails_in_the_worker_is_named_in_the_summary(model, tmp_pa
         raise RuntimeError("no ink")
 
     monkeypatch.setattr(ro, "plot_timeseries", broken)  # the forked worker inherits it
-    workers = OutputWorkers.start()
-    assert workers is not None
-    try:
-        summary = run_job(model, tmp_path, duration=DURATION, workers=workers)
-    finally:
-        workers.close()
+    summary = _run_with_workers(model, tmp_path)
     assert summary["figures_error"] == "RuntimeError: no ink"
     assert (
         json.loads((tmp_path / "summary.json").read_text())["figures_error"]

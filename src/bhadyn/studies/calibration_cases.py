@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bhadyn.analysis.classify import state_miss
 from bhadyn.model import BHAModel, ModelError, apply_overrides, model_from_dict
 from bhadyn.studies.calibration_target import CalibrationError, FitParameter, Target, TargetRow
 from bhadyn.studies.definition import Study
@@ -156,8 +157,6 @@ def residuals(
     then, if ``state_weight`` > 0, one per row that names a state: ``state_weight`` times
     :func:`bhadyn.analysis.classify.state_miss` of the row's window, asked with
     ``state_margin`` (0 when the state is the one named, and holds by that margin)."""
-    from bhadyn.analysis.classify import state_miss
-
     res: list[float] = []
     states: list[float] = []
     for row, summary in zip(target.rows, summaries, strict=True):

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bhadyn.analysis.classify import MotionState
 from bhadyn.model import TARGET_DIR, ModelError, apply_overrides, model_from_dict, parse_override
 from bhadyn.studies.plan import resolved_value
 
@@ -125,8 +126,6 @@ def _row_from_mapping(raw: Mapping[str, Any], where: str) -> TargetRow:
         raise CalibrationError(f"{where}: position = {raw['position']!r} is not a number") from None
     state = raw.get("state")
     if state is not None:
-        from bhadyn.analysis.classify import MotionState
-
         names = [m.value for m in MotionState]
         if str(state) not in names:
             raise CalibrationError(

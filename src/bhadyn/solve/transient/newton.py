@@ -9,6 +9,7 @@ what follows.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -102,21 +103,10 @@ class NewtonStepper(Stepper):
     LU (the reference). ``scale`` (per free DOF, m or rad) and ``force_scale`` (N) set the
     convergence test."""
 
-    def __init__(
-        self,
-        scheme: GeneralizedAlpha,
-        dyn: Dynamics,
-        drive: Drive,
-        policy: NewtonPolicy,
-        scale: FloatArray,
-        force_scale: float,
-        *,
-        error_control: bool = False,
-    ):
-        super().__init__(
-            scheme, dyn, drive, policy, scale, force_scale, error_control=error_control
-        )
-        self.linear = BandedSolver(scheme, dyn)
+    @cached_property
+    def linear(self) -> BandedSolver:
+        """The banded iteration matrix and its LU (made at the first step)."""
+        return BandedSolver(self.scheme, self.dyn)
 
     def _iterate(self, state: State, h: float) -> Attempt:
         scheme, dyn, drive, tol = self.scheme, self.dyn, self.drive, self.policy.tolerance
