@@ -97,11 +97,14 @@ def test_a_figure_that_fails_in_the_worker_is_named_in_the_summary(model, tmp_pa
 
 
 def test_an_unused_worker_stops_when_closed():
+    """A worker given no run (the command refused its input) is killed at once rather than
+    waited for through its warm-up; it has written nothing."""
     workers = OutputWorkers.start()
     assert workers is not None
     proc = workers._proc
     workers.close()
     assert not proc.is_alive()
+    assert proc.exitcode == -signal.SIGKILL
     workers.close()  # twice is harmless
 
 

@@ -51,9 +51,50 @@ def run(
 
     Ctrl-C (or SIGTERM) stops at the end of the step and writes what was computed (exit 130,
     143); a failed run keeps its states so far (exit 1)."""
+    from bhadyn.studies import OutputWorkers, run_job
+
+    # The output worker is forked first (no progress-bar thread yet): it imports the output
+    # libraries on the other core while the model loads and the solver runs, then writes the
+    # files. One that is not needed (bad input) is killed.
+    workers = OutputWorkers.start()
+    try:
+        m, sets, t_end = _prepared(model, set_, duration, revolutions, out)
+        stop = StopSignals()
+        with progress_bar(quiet or as_json) as bar:
+            task = bar.add_task("simulating", total=t_end, sim=f"0/{t_end:.3g} s")
+
+            def progress(t: float, total: float, steps: int) -> None:
+                bar.update(task, completed=t, sim=f"{t:.3g}/{total:.3g} s simulated")
+
+            with stop:  # Ctrl-C, SIGTERM: end at the step, keep what was computed
+                summary = run_job(
+                    m, out, duration=t_end, callback=progress, stop=stop, workers=workers
+                )
+    finally:
+        if workers is not None:
+            workers.close()
+    if as_json:
+        print_json(summary)
+    else:
+        _print_summary(m, summary, out)
+    if report:
+        report_beside(out, model=model, overrides=sets, quiet=as_json)
+    else:
+        record_beside(out, model=model, overrides=sets)
+    _exit_unless_complete(summary, stop.signum, out)
+
+
+def _prepared(
+    model: Path | None,
+    set_: list[str] | None,
+    duration: float | None,
+    revolutions: float | None,
+    out: Path,
+) -> tuple[BHAModel, list[str], float]:
+    """The model of a run, its overrides and its simulated time (s), after the checks that
+    refuse a run before it starts (exit 2)."""
     from bhadyn.analysis import minimum_duration, steady_window_problem
     from bhadyn.solve import duration_of
-    from bhadyn.studies import OutputWorkers, run_job
 
     if duration is not None and revolutions is not None:
         raise fail(
@@ -88,33 +129,7 @@ def run(
             "window.transient_revolutions=N (or a shorter operation.ramp_time).",
             INPUT_ERROR,
         )
-    stop = StopSignals()
-    # Workers forked before anything else runs (no progress-bar thread yet) import the output
-    # libraries on the other cores while the solver runs, then write the files.
-    workers = OutputWorkers.start()
-    try:
-        with progress_bar(quiet or as_json) as bar:
-            task = bar.add_task("simulating", total=t_end, sim=f"0/{t_end:.3g} s")
-
-            def progress(t: float, total: float, steps: int) -> None:
-                bar.update(task, completed=t, sim=f"{t:.3g}/{total:.3g} s simulated")
-
-            with stop:  # Ctrl-C, SIGTERM: end at the step, keep what was computed
-                summary = run_job(
-                    m, out, duration=t_end, callback=progress, stop=stop, workers=workers
-                )
-    finally:
-        if workers is not None:
-            workers.close()
-    if as_json:
-        print_json(summary)
-    else:
-        _print_summary(m, summary, out)
-    if report:
-        report_beside(out, model=model, overrides=sets, quiet=as_json)
-    else:
-        record_beside(out, model=model, overrides=sets)
-    _exit_unless_complete(summary, stop.signum, out)
+    return m, sets, t_end
 
 
 def _refuse_unmeasurable(m: BHAModel, t_end: float, given: bool) -> None:

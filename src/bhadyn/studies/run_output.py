@@ -23,14 +23,13 @@ import os
 import pickle
 import signal
 import sys
-import tempfile
 import traceback
 from collections.abc import Callable
 from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
 
-from bhadyn.analysis import butter_lowpass_sos, sosfiltfilt, summarize
+from bhadyn.analysis import summarize
 from bhadyn.io import save_figure, save_result, write_text
 from bhadyn.jsonable import json_ready
 from bhadyn.plot import plot_timeseries, plot_trajectories
@@ -81,9 +80,10 @@ def write_outputs(
 
 
 def _warm_up() -> None:  # pragma: no cover - runs in the child
-    """Import the output libraries and do one tiny piece of the work (xarray finds its
-    backends, matplotlib loads its fonts on first use), so that none of it waits for the
-    solution."""
+    """Import the output libraries and do one tiny piece of the work in memory (xarray finds
+    its backends and h5py loads HDF5, matplotlib loads its fonts on first use), so that none
+    of it waits for the solution. Nothing is written to disk: a worker that is not needed is
+    killed."""
     for name in _WARM:
         importlib.import_module(name)
     import matplotlib
@@ -93,14 +93,12 @@ def _warm_up() -> None:  # pragma: no cover - runs in the child
     import xarray as xr
     from matplotlib.figure import Figure
 
-    sosfiltfilt(butter_lowpass_sos(4, 0.125), np.zeros(16), 9)  # the compiled filter's cache
     fig = Figure(figsize=(1, 1))
     fig.add_subplot().set_title("warm-up")
     fig.savefig(io.BytesIO(), format="png")
-    with tempfile.TemporaryDirectory() as tmp:
-        xr.Dataset({"a": ("n", np.zeros(2))}).to_netcdf(
-            Path(tmp) / "warm.nc", engine="h5netcdf", encoding={"a": {"zlib": True}}
-        )
+    xr.Dataset({"a": ("n", np.zeros(2))}).to_netcdf(
+        io.BytesIO(), engine="h5netcdf", encoding={"a": {"zlib": True}}
+    )
 
 
 def _serve(summary_conn: Connection, files_conn: Connection) -> None:  # pragma: no cover
@@ -114,7 +112,7 @@ def _serve(summary_conn: Connection, files_conn: Connection) -> None:  # pragma:
         job = summary_conn.recv_bytes()
         if not job:
             return
-        sol, out, t_end, wanted = pickle.loads(job)
+        sol, out, wanted = pickle.loads(job)
         draw = wanted["figures"] and sol.t.size >= 2
         child = os.fork()
         if child == 0:  # the files half: result.nc and the time series
@@ -122,7 +120,7 @@ def _serve(summary_conn: Connection, files_conn: Connection) -> None:  # pragma:
             _report(files_conn, lambda: _files_half(files_conn, sol, out, wanted, draw))
             os._exit(0)
         files_conn.close()
-        _report(summary_conn, lambda: _summary_half(summary_conn, sol, out, t_end, draw))
+        _report(summary_conn, lambda: _figure_half(summary_conn, sol, out, draw))
     except BaseException:  # noqa: BLE001 - reported to the parent, which does the work
         _send_failure(summary_conn)
     finally:
@@ -131,13 +129,11 @@ def _serve(summary_conn: Connection, files_conn: Connection) -> None:  # pragma:
         os._exit(0)  # no atexit handlers, no flushing of the parent's inherited buffers
 
 
-def _summary_half(
-    conn: Connection, sol: Solution, out: Path, t_end: float, draw: bool
+def _figure_half(
+    conn: Connection, sol: Solution, out: Path, draw: bool
 ) -> str | None:  # pragma: no cover - runs in the child
-    """The summary, summary.json and the trajectories; the figure's error or None."""
-    summary = run_summary(sol, t_end)
-    write_summary(out, summary)
-    conn.send(("summary", summary))
+    """The trajectories, once the summary they show has come; the figure's error or None."""
+    summary = conn.recv()
     return _draw(lambda: _trajectories(sol, summary, out)) if draw else None
 
 
@@ -202,6 +198,7 @@ class OutputWorkers:
             ends.append(child)
         self._proc = ctx.Process(target=_serve, args=tuple(ends), daemon=True)
         self._proc.start()
+        self._used = False
         for end in ends:
             end.close()
 
@@ -223,13 +220,12 @@ class OutputWorkers:
         )
 
     def close(self) -> None:
-        """Release the worker (an unused one is told to stop)."""
+        """Release the worker: wait for one that was given a run's files, kill an unused one
+        (it has written nothing)."""
         if not self._conns:
             return
-        try:
-            self._conns["summary"].send_bytes(b"")
-        except (OSError, ValueError):
-            pass
+        if not self._used:
+            self._proc.kill()
         for conn in self._conns.values():
             conn.close()
         self._conns = {}
@@ -243,16 +239,16 @@ class OutputWorkers:
         """Have the workers summarise ``sol`` and write its files into ``out``; the summary.
         A part a worker could not do is done here, so the files are the same either way."""
         job = pickle.dumps(
-            (sol, out, t_end, {"result": result, "figures": figures}),
-            protocol=pickle.HIGHEST_PROTOCOL,
+            (sol, out, {"result": result, "figures": figures}), protocol=pickle.HIGHEST_PROTOCOL
         )
         a, b = self._conns["summary"], self._conns["files"]
-        sent = _send(a, job)  # the worker forks: one half reports on a, the other on b
-        got_a = _receive(a) if sent else ("failed", None)
+        self._used = sent = _send(a, job)  # the worker forks: halves report on a and b
+        # The summary here, while the worker writes result.nc: this process has the compiled
+        # filter loaded, the worker has not; the trajectories wait for it.
+        summary = run_summary(sol, t_end)
+        write_summary(out, summary)
+        sent = sent and _send(a, pickle.dumps(summary, protocol=pickle.HIGHEST_PROTOCOL))
         got_b = _receive(b) if sent else ("failed", None)
-        if got_a[0] != "summary" or not isinstance(got_a[1], dict):
-            return write_outputs(sol, out, t_end, figures=figures, result=result)
-        summary: dict[str, Any] = got_a[1]
         draw = figures and sol.t.size >= 2
         errors: list[str] = []
         if got_b[0] != "result":  # the worker could not write result.nc: write it here
