@@ -1,13 +1,15 @@
 """Speed of the transient solver (issue 9): before and after, side by side, in one process.
 
-1. Side by side: the NumPy reference step with full Newton (``solver.kernel=numpy``,
-   ``solver.newton=full``: the solver as it was) against the compiled step with modified
-   Newton (the default), on the default run (``bhadyn run``'s model and duration, solver
-   only), the laboratory rig at 300 r/min (100 elements, contact at every node, 2 s), and the
-   same at dt = 1e-4 s (0.5 s); wall s, simulated s per wall s, steps, Newton iterations per
-   step, factorisations.
-2. Cost per step against the mesh, 50–800 elements (compiled): the fitted exponent of
-   cost ∝ n^p and the fixed part a of cost = a + b n, as a share of a step at 100 elements.
+1. Side by side: the NumPy reference step with full Newton at fixed steps
+   (``solver.kernel=numpy``, ``solver.newton=full``, ``solver.error_tolerance=off``: the
+   solver as it was), the compiled step with modified Newton at fixed steps, and the defaults
+   (compiled, modified Newton, error-controlled steps), on the default run (``bhadyn run``'s
+   model and duration, solver only), the laboratory rig at 300 r/min (100 elements, contact
+   at every node, 2 s), and the same at a fixed dt = 1e-4 s (0.5 s); wall s, simulated s per
+   wall s, steps, Newton iterations per step, factorisations.
+2. Cost per step against the mesh, 50–800 elements (compiled, fixed steps): the fitted
+   exponent of cost ∝ n^p and the fixed part a of cost = a + b n, as a share of a step at 100
+   elements.
 3. ``--processes``: the whole ``bhadyn run`` process (import, solve, files, figures) and
    ``bhadyn study all --workers 2``, timed as subprocesses.
 4. ``--profile``: cProfile of a short default run.
@@ -40,12 +42,27 @@ from bhadyn.model import load_model
 from bhadyn.solve import simulate
 
 ELEMENTS = (50, 100, 200, 400, 800)
-BEFORE = ["solver.kernel=numpy", "solver.newton=full"]
-AFTER = ["solver.kernel=compiled", "solver.newton=modified"]
+FIXED = "solver.error_tolerance=off"
+#: The solver as it was: the NumPy reference step, full Newton, fixed steps.
+BEFORE = ["solver.kernel=numpy", "solver.newton=full", FIXED]
+#: The compiled step with modified Newton at fixed steps (the cost of a step).
+COMPILED = ["solver.kernel=compiled", "solver.newton=modified", FIXED]
+#: The defaults: compiled step, modified Newton, error-controlled steps.
+AFTER: list[str] = []
+VARIANTS = (
+    ("NumPy, full Newton, fixed steps", BEFORE),
+    ("compiled, modified Newton, fixed steps", COMPILED),
+    ("default: compiled, modified Newton, error control", AFTER),
+)
 CASES = (
     ("default run", None, [], None),
     ("lab rig, 300 r/min", "lab-rig", ["operation.rpm=300"], 2.0),
-    ("lab rig, 300 r/min, dt 1e-4 s", "lab-rig", ["operation.rpm=300", "solver.dt=1e-4"], 0.5),
+    (
+        "lab rig, 300 r/min, fixed dt 1e-4 s",
+        "lab-rig",
+        ["operation.rpm=300", "solver.dt=1e-4", FIXED],
+        0.5,
+    ),
 )
 
 
@@ -75,9 +92,10 @@ def side_by_side() -> str:
         "| factorisations | speed-up |\n|---|---|---|---|---|---|---|---|\n"
     )
     for name, source, over, duration in CASES:
-        before = timed_run(source, [*over, *BEFORE], duration)
-        after = timed_run(source, [*over, *AFTER], duration)
-        for label, r in (("NumPy, full Newton", before), ("compiled, modified Newton", after)):
+        variants = VARIANTS if FIXED not in over else VARIANTS[:2]
+        runs = [(label, timed_run(source, [*over, *sets], duration)) for label, sets in variants]
+        before = runs[0][1]
+        for label, r in runs:
             gain = before["wall_s"] / r["wall_s"]
             out += (
                 f"| {name} | {label} | {r['wall_s']:.2f} | {r['simulated_s'] / r['wall_s']:.2f} "
@@ -90,7 +108,7 @@ def side_by_side() -> str:
 def scaling(duration: float, repeat: int) -> str:
     rows = []
     for n in ELEMENTS:
-        over = ["operation.rpm=300", f"numerics.elements={n}", *AFTER]
+        over = ["operation.rpm=300", f"numerics.elements={n}", *COMPILED]
         best = min(
             (timed_run("lab-rig", over, duration) for _ in range(repeat)),
             key=lambda r: r["wall_s"],

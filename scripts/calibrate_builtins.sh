@@ -32,7 +32,9 @@ for name in $models; do
             --fit "bows.2.phase=-3.14159:3.14159"
             --fit "bows.0.end=0.1:0.3" --fit "bows.1.end=0.3:0.6")
       # (these start values are where the fits described in docs/calibration.md ended: a
-      # 100-point Latin-hypercube scan, then least squares, then soft-L1 with the states)
+      # 100-point Latin-hypercube scan, then least squares, then soft-L1 with the states, at
+      # fixed 1 ms steps; from them the fit under the default error-controlled steps moves
+      # each value by less than 0.3 % and gives the shipped model)
       how=(--loss soft_l1 --state-weight 5 --state-margin 0.2 --max-iterations 6) ;;
     li2020-rig)
       # the rig's rod: larger, rounder orbits everywhere (Y close to X); four short bows —

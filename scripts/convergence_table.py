@@ -5,18 +5,20 @@ for the start-up
 ramp plus ``--revolutions`` turns, discards the first half of the record, and prints Markdown
 tables of the peak-to-peak x and y ranges (mm) at 1.0 m and 0.3 m from the bit for
 
-1. the time step ``solver.dt`` = 2e-3, 1e-3, 5e-4 s (100 elements);
-2. the mesh ``numerics.elements`` = 50, 100, 200 (dt 1e-3 s);
-3. the friction regularisation ``wellbore.friction_velocity`` = 4e-3, 1e-3, 2.5e-4 and
+1. the time step ``solver.dt`` = 2e-3, 1e-3, 5e-4 s at fixed steps
+   (``solver.error_tolerance = "off"``; 100 elements);
+2. the error tolerance ``solver.error_tolerance`` = 1e-4, 3e-5 (the default), 1e-5;
+3. the mesh ``numerics.elements`` = 50, 100, 200;
+4. the friction regularisation ``wellbore.friction_velocity`` = 4e-3, 1e-3, 2.5e-4 and
    6.25e-5 m/s;
-4. the contact stiffness ``wellbore.contact_stiffness`` = 1e4, 5e4, 2.5e5 and 1.25e6 N/m².
+5. the contact stiffness ``wellbore.contact_stiffness`` = 1e4, 5e4, 2.5e5 and 1.25e6 N/m².
 
-Every other setting is the default model's. The output interval is 2 ms for all runs, so that
-the sampling of the peaks is the same whatever the step. Each row also gives the x range at
-1.0 m over the last quarter of the record only (equal to the half-record value when the motion
-is stationary; smaller while a start-up transient is still decaying), the change of x_range at
-1.0 m against the previous row, the run's steps, rejected steps, Newton iterations per step
-and wall time.
+Every other setting is the default model's (error-controlled steps from dt 1e-3 s). The
+output interval is 2 ms for all runs, so that the sampling of the peaks is the same whatever
+the step. Each row also gives the x range at 1.0 m over the last quarter of the record only
+(equal to the half-record value when the motion is stationary; smaller while a start-up
+transient is still decaying), the change of x_range at 1.0 m against the previous row, the
+run's steps, rejected steps, Newton iterations per step and wall time.
 
 The default of 30 revolutions is chosen because the start-up transient of the rig decays
 slowly (Rayleigh α = 0.5 1/s alone gives a time constant of 4 s, about 7 revolutions at
@@ -48,27 +50,31 @@ from bhadyn.solve import simulate
 POSITIONS = (1.0, 0.3)
 OUTPUT_INTERVAL = 2e-3  # s
 
-STUDIES: list[tuple[str, str, list[str]]] = [
-    ("time step", "solver.dt", ["2e-3", "1e-3", "5e-4"]),
-    ("mesh", "numerics.elements", ["50", "100", "200"]),
+FIXED = "solver.error_tolerance=off"
+#: (title, key, values, overrides every row of the table shares)
+STUDIES: list[tuple[str, str, list[str], tuple[str, ...]]] = [
+    ("time step, fixed steps", "solver.dt", ["2e-3", "1e-3", "5e-4"], (FIXED,)),
+    ("error tolerance", "solver.error_tolerance", ["1e-4", "3e-5", "1e-5"], ()),
+    ("mesh", "numerics.elements", ["50", "100", "200"], ()),
     (
         "friction regularisation",
         "wellbore.friction_velocity",
         ["4e-3", "1e-3", "2.5e-4", "6.25e-5"],
+        (),
     ),
-    ("contact stiffness", "wellbore.contact_stiffness", ["1e4", "5e4", "2.5e5", "1.25e6"]),
+    ("contact stiffness", "wellbore.contact_stiffness", ["1e4", "5e4", "2.5e5", "1.25e6"], ()),
 ]
 
 
-def run_case(override: str | None, revolutions: float) -> dict:
+def run_case(overrides: tuple[str, ...], revolutions: float) -> dict:
     """One base-case run; ranges in mm at POSITIONS."""
-    model = load_model(None, [override] if override else [])  # the default, calibrated rig
+    model = load_model(None, list(overrides))  # the default, calibrated rig
     duration = model.operation.ramp_time + revolutions * 60.0 / model.operation.rpm
     start = time.perf_counter()
     sol = simulate(model, duration=duration, output_interval=OUTPUT_INTERVAL)
     wall = time.perf_counter() - start
     row = {
-        "override": override,
+        "overrides": overrides,
         "status": sol.status.name,
         "steps": sol.stats["steps"],
         "rejected": sol.stats["rejected_steps"],
@@ -87,7 +93,9 @@ def run_case(override: str | None, revolutions: float) -> dict:
     return row
 
 
-def table(title: str, key: str, values: list[str], rows: dict[str | None, dict]) -> str:
+def table(
+    title: str, key: str, values: list[str], shared: tuple[str, ...], rows: dict
+) -> str:
     head = (
         f"**{title}** (`{key}`)\n\n"
         f"| {key} | x 1.0 m | y 1.0 m | x 0.3 m | y 0.3 m | x 1.0 m, last ¼ | Δx 1.0 m | steps "
@@ -97,7 +105,7 @@ def table(title: str, key: str, values: list[str], rows: dict[str | None, dict])
     lines = []
     previous = None
     for v in values:
-        r = rows[_override(key, v)]
+        r = rows[_overrides(key, v, shared)]
         dx = "" if previous is None else f"{r['x1.0'] - previous:+.4f}"
         previous = r["x1.0"]
         status = "" if r["status"] == "SUCCESS" else f" ({r['status']})"
@@ -109,15 +117,18 @@ def table(title: str, key: str, values: list[str], rows: dict[str | None, dict])
     return head + "\n".join(lines) + "\n"
 
 
-def _override(key: str, value: str) -> str | None:
-    """The defaults (dt 1e-3, 100 elements, v_reg 1e-3, Kc 5e4) share one run."""
+def _overrides(key: str, value: str, shared: tuple[str, ...]) -> tuple[str, ...]:
+    """The overrides of one row; the defaults (dt 1e-3, tolerance 3e-5, 100 elements, v_reg
+    1e-3, Kc 5e4) share one run."""
     defaults = {
         "solver.dt": "1e-3",
+        "solver.error_tolerance": "3e-5",
         "numerics.elements": "100",
         "wellbore.friction_velocity": "1e-3",
         "wellbore.contact_stiffness": "5e4",
     }
-    return None if defaults[key] == value else f"{key}={value}"
+    own = () if defaults[key] == value else (f"{key}={value}",)
+    return (*shared, *own)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -126,10 +137,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=2, help="worker processes")
     args = parser.parse_args(argv)
 
-    cases: list[str | None] = []
-    for _, key, values in STUDIES:
+    cases: list[tuple[str, ...]] = []
+    for _, key, values, shared in STUDIES:
         for v in values:
-            o = _override(key, v)
+            o = _overrides(key, v, shared)
             if o not in cases:
                 cases.append(o)
     start = time.perf_counter()
@@ -141,12 +152,13 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"Base case (lab rig, 100 r/min, WOB 0, μ 0.2): ramp 0.5 s + {args.revolutions:g} "
         "revolutions, peak-to-peak ranges in mm after discarding the first half of the record; "
-        f"output every {OUTPUT_INTERVAL * 1e3:g} ms. Defaults: dt 1e-3 s, 100 elements, "
+        f"output every {OUTPUT_INTERVAL * 1e3:g} ms. Defaults: error-controlled steps "
+        "(tolerance 3e-5) from dt 1e-3 s, 100 elements, "
         "friction_velocity 1e-3 m/s, contact_stiffness 5e4 N/m². Δx: change of the 1.0 m x range "
         "against the row above.\n"
     )
-    for title, key, values in STUDIES:
-        print(table(title, key, values, rows))
+    for title, key, values, shared in STUDIES:
+        print(table(title, key, values, shared, rows))
     print(
         f"{len(cases)} runs in {total:.0f} s wall with {args.jobs} worker(s); "
         f"Python {platform.python_version()}, NumPy {np.__version__}, {os.cpu_count()} CPUs."

@@ -170,7 +170,7 @@ def test_error_control_holds_the_local_error_and_takes_fewer_steps():
     (β − 1/6) h² |Δa| stays small and halves when it does not: every accepted step is within
     the tolerance, and a smooth stretch (no contact changes) takes fewer steps."""
     over = ["numerics.elements=30", "operation.rpm=60", "solver.dt=2.5e-4"]
-    fixed = simulate(load_model("lab-rig", over), duration=0.4)
+    fixed = simulate(load_model("lab-rig", [*over, "solver.error_tolerance=off"]), duration=0.4)
     tol = 1e-4
     ctl = simulate(load_model("lab-rig", [*over, f"solver.error_tolerance={tol}"]), duration=0.4)
     assert fixed.success and ctl.success
@@ -181,3 +181,20 @@ def test_error_control_holds_the_local_error_and_takes_fewer_steps():
     x_f = fixed.trajectory(1.0)[1]
     x_c = ctl.trajectory(1.0)[1]
     assert np.max(np.abs(x_f - x_c)) < 0.02 * c
+
+
+def test_compiled_error_estimate_is_the_schemes():
+    """Under error control the kernel's own estimate of the local error steers the steps as
+    ``GeneralizedAlpha.error_norm`` does on the reference path: the same accepted and rejected
+    steps, the same largest estimate, the same answers."""
+    over = ["solver.error_tolerance=2e-5", "operation.rpm=300"]
+    ref = _run(None, over, "numpy", "full")
+    fast = _run(None, over, "compiled", "full")
+    assert ref.success and fast.success
+    assert ref.stats["rejected_steps"] > 0  # the control acted
+    for key in ("steps", "rejected_steps", "newton_iterations"):
+        assert fast.stats[key] == ref.stats[key], key
+    assert fast.stats["max_error_estimate"] == pytest.approx(
+        ref.stats["max_error_estimate"], rel=1e-9
+    )
+    assert np.max(np.abs(fast.u[:, :, :2] - ref.u[:, :, :2])) < 1e-10 * float(np.max(ref.clearance))

@@ -56,3 +56,22 @@ def test_golden_master_tolerance_catches_a_five_percent_change(current):
     golden = json.loads(GOLDEN.read_text())
     x = golden["positions"][-1]["x_range_mm"]
     assert 1.05 * x != pytest.approx(x, rel=REL)
+
+
+@pytest.mark.slow
+def test_error_controlled_default_reproduces_fixed_steps_within_half_a_percent(current):
+    """The default ``solver.error_tolerance`` is the largest that keeps the default run's
+    numbers within 0.5 % of those of fixed 1 ms steps (the answers before error control was
+    the default; docs/theory.md): ranges, means (floor 0.1 mm) and states at every measuring
+    position, steady and whole-run."""
+    import bhadyn
+    from bhadyn.analysis.summary import summarize
+
+    fixed = summarize(bhadyn.simulate(bhadyn.load_model(None, ["solver.error_tolerance=off"])))
+    for now, ref in zip(current["positions"], fixed["positions"], strict=True):
+        assert now["state"] == ref["state"], now["s_m"]
+        for key in ("x_range_mm", "y_range_mm"):
+            assert now[key] == pytest.approx(ref[key], rel=5e-3), (now["s_m"], key)
+            assert now["whole_run"][key] == pytest.approx(ref["whole_run"][key], rel=5e-3)
+        for key in ("x_mean_mm", "y_mean_mm"):
+            assert abs(now[key] - ref[key]) <= 5e-3 * max(abs(ref[key]), 0.1), (now["s_m"], key)

@@ -401,11 +401,13 @@ def base_case_ranges(*overrides: str, revolutions: float = 3.0) -> tuple[dict, d
 
 def test_base_case_time_step_and_mesh_convergence_coarse() -> None:
     # Coarse versions of the convergence table (docs/transient_verification.md) on the default,
-    # bowed rig: 50 → 100 elements at dt 2e-3, and dt 2e-3 → 1e-3 at 50 elements. (The bows
-    # near the bit span 0.25 m: 20 elements, 0.1 m each, do not resolve them.)
-    coarse, stats = base_case_ranges("numerics.elements=50", "solver.dt=2e-3")
-    fine_h, _ = base_case_ranges("numerics.elements=100", "solver.dt=2e-3")
-    fine_dt, _ = base_case_ranges("numerics.elements=50", "solver.dt=1e-3")
+    # bowed rig at fixed steps: 50 → 100 elements at dt 2e-3, and dt 2e-3 → 1e-3 at 50
+    # elements. (The bows near the bit span 0.25 m: 20 elements, 0.1 m each, do not resolve
+    # them.)
+    fixed = "solver.error_tolerance=off"
+    coarse, stats = base_case_ranges("numerics.elements=50", "solver.dt=2e-3", fixed)
+    fine_h, _ = base_case_ranges("numerics.elements=100", "solver.dt=2e-3", fixed)
+    fine_dt, _ = base_case_ranges("numerics.elements=50", "solver.dt=1e-3", fixed)
     x0 = coarse[1.0][0]
     # a swing of the size the published study reports (0.70 mm), not a blow-up
     assert 0.4 < x0 < 1.2
@@ -420,19 +422,29 @@ def test_base_case_time_step_and_mesh_convergence_coarse() -> None:
 
 @pytest.mark.slow
 def test_base_case_time_step_and_mesh_convergence_default_mesh() -> None:
-    # The default model (100 elements, dt 1e-3) against dt 5e-4 and 200 elements.
-    base, stats = base_case_ranges()
-    fine_dt, _ = base_case_ranges("solver.dt=5e-4")
+    # The default model (100 elements): at fixed steps dt 1e-3 against 5e-4; under the
+    # default error control against a tighter tolerance, against 200 elements, and against
+    # the fixed 1 ms step whose answers it reproduces.
+    fixed, stats = base_case_ranges("solver.error_tolerance=off")
+    fine_dt, _ = base_case_ranges("solver.error_tolerance=off", "solver.dt=5e-4")
+    base, controlled = base_case_ranges()
+    tight, _ = base_case_ranges("solver.error_tolerance=1e-5")
     fine_h, _ = base_case_ranges("numerics.elements=200")
     for s in (1.0, 0.3):
-        # stated bound: 0.005 mm on the x range (0.7 % of 0.70 mm; observed 1.1e-3 mm for dt,
-        # 2.5e-3 mm for the mesh, on the calibrated default)
-        assert abs(fine_dt[s][0] - base[s][0]) < 5e-3
+        # stated bound: 0.005 mm on the x range (0.7 % of 0.70 mm; observed on the calibrated
+        # default: 1.1e-3 mm for dt, 2.5e-3 mm for the mesh)
+        assert abs(fine_dt[s][0] - fixed[s][0]) < 5e-3
         assert abs(fine_h[s][0] - base[s][0]) < 5e-3
-    assert stats["newton_iterations"] / stats["steps"] < 3.0
-    # the bowed default lifts off the wall near the bit at start-up: a few steps are retried
-    # at half the step (6 of 2,324 observed on the calibrated default, 0.26 %)
+        assert abs(tight[s][0] - base[s][0]) < 5e-3
+        assert abs(base[s][0] - fixed[s][0]) < 5e-3
+    for st in (stats, controlled):
+        assert st["newton_iterations"] / st["steps"] < 3.0
+    # the bowed default lifts off the wall near the bit at start-up: a few fixed steps are
+    # retried at half the step (6 of 2,324 observed on the calibrated default, 0.26 %); under
+    # error control a rejection is the control at work, but stays rare
     assert stats["rejected_steps"] <= 0.005 * stats["steps"]
+    assert controlled["rejected_steps"] <= 0.03 * controlled["steps"]
+    assert 0 < controlled["max_error_estimate"] <= 3e-5
 
 
 @pytest.fixture(scope="module")

@@ -48,6 +48,7 @@ def overrides(cfg: dict[str, Any]) -> list[str]:
         f"operation.rpm={cfg['rpm']}",
         f"wellbore.friction={cfg['mu']}",
         f"solver.dt={cfg['dt']}",
+        "solver.error_tolerance=off",  # fixed steps, as Exudyn's
         f"operation.ramp_time={cfg['ramp']}",
         f"numerics.elements={cfg['elements']}",
         f"solver.output_interval={cfg['output']}",

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from bhadyn.model.config import (
     DEFAULT_ELEMENTS,
+    DEFAULT_ERROR_TOLERANCE,
     BHAModel,
     Boundary,
     Damping,
@@ -91,6 +92,7 @@ __all__ = [
     "Boundary",
     "Bow",
     "DEFAULT_ELEMENTS",
+    "DEFAULT_ERROR_TOLERANCE",
     "DEFAULT_MODEL",
     "DOF_PER_NODE",
     "Damping",

@@ -17,7 +17,7 @@ import math
 import re
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from bhadyn.model.imperfections import Bow, Eccentricity, chord_fit_problems
 from bhadyn.model.quantities import (
@@ -43,6 +43,7 @@ __all__ = [
     "Boundary",
     "Damping",
     "DEFAULT_ELEMENTS",
+    "DEFAULT_ERROR_TOLERANCE",
     "Fluid",
     "Numerics",
     "Operation",
@@ -141,6 +142,12 @@ class Numerics(Frozen):
 DEFAULT_ELEMENTS = 100
 
 
+#: The default ``solver.error_tolerance``: the largest that keeps the default run's numbers
+#: (ranges, means and states at the measuring positions) within 0.5 % of those of fixed 1 ms
+#: steps (docs/theory.md, "Error-controlled steps").
+DEFAULT_ERROR_TOLERANCE = 3e-5
+
+
 class Solver(Frozen):
     """Time-integration settings (s)."""
 
@@ -159,12 +166,10 @@ class Solver(Frozen):
         description="full Newton, or modified Newton keeping the factors while they converge "
         "(compiled kernel only)",
     )
-    error_tolerance: float | None = Field(
-        default=None,
-        gt=0.0,
-        lt=1.0,
+    error_tolerance: float | Literal["off"] = Field(
+        default=DEFAULT_ERROR_TOLERANCE,
         description="local error per step held to this share of the clearance by doubling or "
-        "halving the step (None: fixed steps of solver.dt)",
+        'halving the step from solver.dt; "off": fixed steps of solver.dt',
     )
     dt_max: Time | None = Field(
         default=None,
@@ -181,6 +186,23 @@ class Solver(Frozen):
     output_interval: Time = Field(default=2e-3, gt=0, description="s")
     duration: Time | None = Field(default=None, gt=0, description="s")
     revolutions: float | None = Field(default=15.0, gt=0)
+
+    @field_validator("error_tolerance", mode="before")
+    @classmethod
+    def _tolerance(cls, value: Any) -> Any:
+        if isinstance(value, str) and value.strip().lower() == "off":
+            return "off"
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            number = math.nan
+        if isinstance(value, bool) or not 0.0 < number < 1.0:
+            raise ValueError(
+                "allowed: a share of the clearance between 0 and 1 (exclusive), such as "
+                f'{DEFAULT_ERROR_TOLERANCE:g} (the default), or "off" for fixed steps of '
+                "solver.dt"
+            )
+        return number
 
     @model_validator(mode="after")
     def _check(self) -> Solver:

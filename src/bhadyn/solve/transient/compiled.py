@@ -33,7 +33,10 @@ SPIN_TOLERANCE = 0.02
 
 
 class CompiledStepper(Stepper):
-    """Solves the steps of a scheme on a system in compiled code (SI, as NewtonStepper)."""
+    """Solves the steps of a scheme on a system in compiled code (SI, as NewtonStepper); the
+    kernel estimates each step's local error too."""
+
+    estimates_error = True
 
     def __init__(
         self,
@@ -112,6 +115,7 @@ class CompiledStepper(Stepper):
         )
         self._no_force = np.zeros((self.act_idx.size, 4))
         self.counts = np.zeros(2, dtype=np.int64)
+        self.error = np.zeros(1)
         self.work = np.zeros((5, n_dof))
         self.blocks = np.zeros((4, n_node, 6, 6))
         self._nodes = [np.zeros(n_node) for _ in range(2)]
@@ -164,7 +168,7 @@ class CompiledStepper(Stepper):
         rate, psi, accel = self.drive.rate(t1), self.drive.angle(t1), self.drive.accel(t1)
         self._constant(h, rate)
         n_free = self.free.size
-        qn, vn, an, gn = (np.empty(n_free) for _ in range(4))
+        qn, vn, an, gn = np.empty((4, n_free))
         normal, gap = self._nodes
         flags, iterate = self._flags
         had = bool(self.have_factors[0])
@@ -223,6 +227,7 @@ class CompiledStepper(Stepper):
             self.counts,
             self.work,
             self.blocks,
+            self.error,
         )
         if self.modified and self.have_factors[0] and not had:
             self.factor_key = self.key
@@ -230,4 +235,5 @@ class CompiledStepper(Stepper):
         # the end state's contact is the last iterate's (see GeneralizedAlpha.correct)
         contact = self._contact(normal, gap, iterate) if self.act_idx.size else None
         end = State(t1, qn, vn, an, gn, contact) if ok else None
-        return Attempt(h, qn, ok, contact, iterations, factorisations, state=end)
+        err = float(self.error[0]) if ok and self.controlled else 0.0
+        return Attempt(h, qn, ok, contact, iterations, factorisations, state=end, error_norm=err)

@@ -171,6 +171,7 @@ def newton_kernel(
     counts: NDArray[np.int64],
     work: FloatArray,
     blocks: FloatArray,
+    error: FloatArray,
 ) -> bool:
     """One step of ``h`` s from (q, v, a, g) on the free DOFs ``free_idx`` (of the node-major
     DOFs, 6 n) to (qn, vn, an, gn) on the same DOFs.
@@ -178,7 +179,9 @@ def newton_kernel(
     ``scheme`` holds (α_m, α_f, β, γ); rate, psi, accel are the drive's φ̇, φ, φ̈ at the end
     of the step. Returns whether Newton converged; ``counts`` gets (iterations,
     factorisations); the contact state of the last iterate goes to ``iterate_contact`` and that
-    of the corrected end state to ``normal``, ``gap``, ``in_contact``. With ``reuse`` the
+    of the corrected end state to ``normal``, ``gap``, ``in_contact``; ``error[0]`` gets the
+    step's local error estimate (as ``GeneralizedAlpha.error_norm``, max over the free DOFs of
+    |β − 1/6| h² |a₁ − a₀| / scale). With ``reuse`` the
     factors in ``factors``/``W`` are kept between calls (``have_factors[0]`` says they hold).
     ``work`` (5, 6 n) and ``blocks`` (4, n, 6, 6) are workspaces, zeros before the first call.
     """
@@ -330,10 +333,14 @@ def newton_kernel(
         gn[k] *= -free[k] / (1 - af)
     for i in range(n_node):
         in_contact[i] = iterate_contact[i]
+    c_err = abs(be - 1.0 / 6.0) * h * h
+    err = 0.0
     for j in range(free_idx.shape[0]):
         k = free_idx[j]
         qn_free[j] = qn[k]
         vn_free[j] = vn[k]
         an_free[j] = an[k]
         gn_free[j] = gn[k]
+        err = max(err, c_err * abs(an[k] - a[k]) / scale[k])
+    error[0] = err
     return True

@@ -113,7 +113,7 @@ class StepController:
 def divergence(dyn: Dynamics, mesh: Mesh, contact: ContactForces | None, t: float) -> str | None:
     """Why the state at ``t`` (s) has diverged, or None: a node deeper in the wall than its
     clearance (or than 1e-3 of the string's length)."""
-    if contact is None or not np.any(contact.gap > dyn.gap_limit):
+    if contact is None or not (contact.gap > dyn.gap_limit).any():
         return None
     worst = int(dyn.active[int(np.argmax(contact.gap))])
     return (

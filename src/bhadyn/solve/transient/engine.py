@@ -84,12 +84,23 @@ class TransientSettings:
         return cls(
             integrator(sv.integrator, sv.rho_inf),
             NewtonPolicy(sv.newton_tolerance, sv.newton_max_iterations),
-            StepPolicy(sv.dt, sv.dt_min, sv.max_contact_change, sv.error_tolerance, sv.dt_max),
+            StepPolicy(
+                sv.dt,
+                sv.dt_min,
+                sv.max_contact_change,
+                None if sv.error_tolerance == "off" else sv.error_tolerance,
+                sv.dt_max,
+            ),
             sv.output_interval,
             duration_of(model),
             sv.kernel,
             sv.newton == "modified",
         )
+
+    @property
+    def expected_outputs(self) -> int:
+        """How many states a run stores: one per output interval, the first and the last."""
+        return int(self.duration / self.output_interval) + 3
 
     def overridden(
         self,
@@ -243,7 +254,7 @@ def simulate(
     )
     drive = Drive(system.model.operation.rotary_speed, system.model.operation.ramp_time)
     dyn, wall_start = Dynamics(system), time.perf_counter()
-    recorder = Recorder(system, dyn, drive)
+    recorder = Recorder(system, dyn, drive, settings.expected_outputs)
     try:
         state = settings.scheme.init(dyn, *_initial(system, q0, v0, start_static), drive)
     except SolverError as exc:

@@ -62,6 +62,10 @@ class Stepper:
     error control the attempt carries its local error estimate. A stepper implements
     :meth:`_iterate` (predictor, Newton iterations, corrector)."""
 
+    #: Whether :meth:`_iterate` puts the local error estimate into its attempt itself (else
+    #: :meth:`attempt` adds ``scheme.error_norm`` under error control).
+    estimates_error = False
+
     def __init__(
         self,
         scheme: GeneralizedAlpha,
@@ -89,7 +93,7 @@ class Stepper:
         except STEP_ERRORS as exc:
             why = f"the step from t = {state.t:.6g} s failed: {exc!r}"
             return Attempt(h, state.q, False, None, 0, 0, error=why)
-        if self.controlled and attempt.state is not None:
+        if self.controlled and attempt.state is not None and not self.estimates_error:
             err = self.scheme.error_norm(state, attempt.state, h, self.scale)
             return replace(attempt, error_norm=err)
         return attempt

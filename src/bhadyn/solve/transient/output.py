@@ -50,46 +50,58 @@ class OutputPolicy:
 
 
 class Recorder:
-    """Stores the recorded states of a run on a system."""
+    """Stores the recorded states of a run on a system, in arrays of ``capacity`` states
+    (the expected number) that grow by doubling; the solution's fields are views of them."""
 
-    def __init__(self, system: System, dyn: Dynamics, drive: Drive):
+    def __init__(self, system: System, dyn: Dynamics, drive: Drive, capacity: int = 64):
         self.system = system
         self.dyn = dyn
         self.drive = drive
-        self.t: list[float] = []
-        self.u: list[FloatArray] = []
-        self.v: list[FloatArray] = []
-        self.contact_force: list[FloatArray] = []
+        self.n = 0
+        n_node = system.mesh.n_node
+        cap = max(int(capacity), 1)
+        self._t = np.zeros(cap)
+        self._u = np.zeros((cap, n_node, DOF_PER_NODE))
+        self._v = np.zeros((cap, n_node, DOF_PER_NODE))
+        self._fc = np.zeros((cap, n_node))
+
+    def _grow(self) -> None:
+        """Double the capacity, keeping what was stored (fixed DOFs stay zero)."""
+
+        def doubled(a: FloatArray) -> FloatArray:
+            out = np.zeros((2 * a.shape[0], *a.shape[1:]))
+            out[: a.shape[0]] = a
+            return out
+
+        self._t, self._u, self._v, self._fc = (
+            doubled(a) for a in (self._t, self._u, self._v, self._fc)
+        )
 
     def record(self, state: State) -> None:
         """Store ``state``: node DOFs (total θz), velocities (total spin) and wall forces."""
-        system, mesh, drive = self.system, self.system.mesh, self.drive
-        full_q = np.zeros(system.n_dof)
-        full_q[system.free] = state.q
-        full_v = np.zeros(system.n_dof)
-        full_v[system.free] = state.v
-        uq = full_q.reshape(mesh.n_node, DOF_PER_NODE).copy()
-        uv = full_v.reshape(mesh.n_node, DOF_PER_NODE).copy()
+        if self.n == self._t.shape[0]:
+            self._grow()
+        k, free, drive = self.n, self.system.free, self.drive
+        uq, uv = self._u[k], self._v[k]
+        uq.reshape(-1)[free] = state.q
+        uv.reshape(-1)[free] = state.v
         uq[:, TZ] += drive.angle(state.t)
         uv[:, TZ] += drive.rate(state.t)
-        fc = np.zeros(mesh.n_node)
         if state.contact is not None:
-            fc[self.dyn.active] = state.contact.normal
-        self.t.append(state.t)
-        self.u.append(uq)
-        self.v.append(uv)
-        self.contact_force.append(fc)
+            self._fc[k, self.dyn.active] = state.contact.normal
+        self._t[k] = state.t
+        self.n = k + 1
 
     def solution(self, status: Status, message: str, stats: Stats) -> Solution:
         """The solution of what was recorded."""
-        system = self.system
+        system, n = self.system, self.n
         return Solution(
             model=system.model,
             s=system.mesh.s.copy(),
-            t=np.asarray(self.t),
-            u=np.asarray(self.u),
-            v=np.asarray(self.v),
-            contact_force=np.asarray(self.contact_force),
+            t=self._t[:n],
+            u=self._u[:n],
+            v=self._v[:n],
+            contact_force=self._fc[:n],
             clearance=system.contact.clearance.copy(),
             status=status,
             message=message,
