@@ -20,6 +20,7 @@ import pytest
 from typer.testing import CliRunner
 
 import bhadyn.studies.executors as executors
+import bhadyn.studies.runner as runner
 from bhadyn.cli.app import app
 from bhadyn.model import ModelError, dump_toml, load_model
 from bhadyn.studies import (
@@ -343,6 +344,34 @@ def test_same_model_in_two_studies_runs_once(
     assert res_b.cases[0].how == "copied"
     assert (tmp_path / "b" / "cases" / "friction-0.2" / "result.nc").is_file()
     assert res_b.cases[0].summary == res_a.cases[1].summary
+
+
+def test_studies_finish_in_the_pool_as_in_this_process(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With a pool, the studies of one call write their files and figures in its warm
+    workers, side by side; the files are those written in this process. A study a worker
+    cannot finish (here: a finisher that cannot be sent to it) is finished here."""
+    a = Study(name="a", set=TINY, axes=(("operation.rpm", (100, 300)),))
+    b = Study(name="b", set=TINY, axes=(("wellbore.friction", (0.1, 0.3)),))
+    serial = run_studies([a, b], tmp_path / "serial", workers=1)
+    pooled = run_studies([a, b], tmp_path / "pool", workers=2)
+    for one, two in zip(serial, pooled, strict=True):
+        assert one.rows == two.rows
+        assert sorted(f.name for f in one.files) == sorted(f.name for f in two.files)
+        assert _csv(one.directory) == _csv(two.directory)
+        assert (two.directory / f"{two.study.name}_trajectories.png").stat().st_size > 10_000
+    finished_here: list[str] = []
+    real = runner.finish_study
+
+    def here(study: Study, *args: Any, **kw: Any) -> Any:  # a closure: it cannot be pickled
+        finished_here.append(study.name)
+        return real(study, *args, **kw)
+
+    monkeypatch.setattr(runner, "finish_study", here)
+    again = run_studies([a, b], tmp_path / "fallback", workers=2)
+    assert sorted(finished_here) == ["a", "b"]
+    assert [r.rows for r in again] == [r.rows for r in serial]
 
 
 def test_a_failing_case_is_a_value_and_is_retried(

@@ -14,6 +14,7 @@ its parent; when the parent is gone (killed, even by SIGKILL), the worker ends w
 
 from __future__ import annotations
 
+import atexit
 import importlib
 import os
 import signal
@@ -36,6 +37,7 @@ __all__ = [
     "DASK_CONNECT_TIMEOUT",
     "DaskClient",
     "Done",
+    "FollowUp",
     "Outcome",
     "Task",
     "dask_client",
@@ -120,9 +122,13 @@ def execute_serial(tasks: Sequence[Task], done: Done) -> None:
 
 
 def watch_parent(parent: int) -> None:
-    """Pool worker initializer: ignore Ctrl-C (the parent ends the pool) and end this process
-    as soon as its parent ``parent`` (a process id) is gone."""
+    """Pool worker initializer: ignore Ctrl-C (the parent ends the pool), end this process
+    as soon as its parent ``parent`` (a process id) is gone, and at its normal end skip the
+    interpreter's teardown of numba, matplotlib and the rest (0.4 s a worker, which the
+    pool's shutdown waits for): registered first, the exit runs after every other exit
+    handler, when the results have been sent and the files closed."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    atexit.register(os._exit, 0)
 
     def watch() -> None:
         while os.getppid() == parent:
@@ -132,9 +138,18 @@ def watch_parent(parent: int) -> None:
     threading.Thread(target=watch, name="bhadyn-parent-watch", daemon=True).start()
 
 
-def execute_pool(tasks: Sequence[Task], workers: int, done: Done) -> None:
+#: Work for a pool once its cases are done: called with the pool (a
+#: ``concurrent.futures.Executor``) before it shuts down, or with None where the cases ran in
+#: this process or on Dask.
+FollowUp = Callable[[Any], None]
+
+
+def execute_pool(
+    tasks: Sequence[Task], workers: int, done: Done, follow_up: FollowUp | None = None
+) -> None:
     """Run the tasks in a pool of at most ``workers`` spawned processes, which end with
-    this one (:func:`watch_parent`)."""
+    this one (:func:`watch_parent`); then ``follow_up(pool)``, so that later work reuses the
+    warm workers."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -156,6 +171,8 @@ def execute_pool(tasks: Sequence[Task], workers: int, done: Done) -> None:
             except Exception as exc:  # noqa: BLE001 - a dead worker fails its case only
                 outcome = {"error": error_text(exc)}
             done(futures[fut], outcome)
+        if follow_up is not None:
+            follow_up(pool)
     except BaseException:
         # Interrupted (Ctrl-C, a signal): end the running cases too, not only the queued ones.
         for process in list(getattr(pool, "_processes", {}).values()):

@@ -46,6 +46,11 @@ from bhadyn.studies.store import (
 
 __all__ = ["Member", "run_groups", "run_studies", "run_study"]
 
+#: Work after the cases of :func:`run_groups`: called with the pool they ran in (its workers
+#: warm; None when they ran in this process or on Dask), how each folder got its result and
+#: the errors.
+Finisher = Callable[[Any, Mapping[Path, str], Mapping[Path, str]], None]
+
 #: One folder of a group of equal models: the study it belongs to, its case and the folder.
 Member = tuple[Study, Case, Path]
 
@@ -119,8 +124,12 @@ def run_studies(
             # into one of them refuses instead of mixing cases.
             for sdir in sorted({sdir for _, sdir, _ in plans}):
                 held.enter_context(folder_lock(sdir))
-            how, errors = run_groups(groups, workers, client, shared_filesystem, callback)
-            results = _results(plans, how, errors, figures)
+            results: list[StudyResult] = []
+
+            def finish(pool: Any, how: Mapping[Path, str], errors: Mapping[Path, str]) -> None:
+                results.extend(_results(plans, how, errors, figures, pool))
+
+            run_groups(groups, workers, client, shared_filesystem, callback, follow_up=finish)
     finally:
         if owned and client is not None:
             client.close()
@@ -144,16 +153,28 @@ def _results(
     how: Mapping[Path, str],
     errors: Mapping[Path, str],
     figures: bool,
+    pool: Any = None,
 ) -> list[StudyResult]:
-    """The result of each planned study from how its case folders got their results."""
-    results = []
+    """The result of each planned study from how its case folders got their results. With
+    a ``pool`` (the case pool, its workers warm) several studies write their files and
+    figures side by side there; a study a worker could not finish is finished here."""
+    jobs = []
     for study, sdir, cases in plans:
         case_results = []
         for case in cases:
             d = sdir / "cases" / case.id
             summary = read_json(d / SUMMARY) if how.get(d) != "error" else None
             case_results.append(CaseResult(case, d, summary, how.get(d, "error"), errors.get(d)))
-        results.append(finish_study(study, sdir, tuple(case_results), figures=figures))
+        jobs.append((study, sdir, tuple(case_results)))
+    if pool is None or len(jobs) < 2:
+        return [finish_study(*job, figures=figures) for job in jobs]
+    futures = [pool.submit(finish_study, *job, figures=figures) for job in jobs]
+    results = []
+    for job, fut in zip(jobs, futures, strict=True):
+        try:
+            results.append(fut.result())
+        except Exception:  # noqa: BLE001 - a worker that died or failed: finish it here
+            results.append(finish_study(*job, figures=figures))
     return results
 
 
@@ -164,8 +185,10 @@ def run_groups(
     shared_filesystem: bool,
     callback: Callable[[StudyEvent], None] | None,
     light: bool = False,
+    follow_up: Finisher | None = None,
 ) -> tuple[dict[Path, str], dict[Path, str]]:
-    """Run each digest's model once (unless finished), copy it to its other folders.
+    """Run each digest's model once (unless finished), copy it to its other folders; then
+    ``follow_up`` with the pool the cases ran in (None when they did not run in a pool).
 
     Parameters
     ----------
@@ -175,6 +198,8 @@ def run_groups(
         runs on Dask, else ``workers`` processes (1, or a single task: this process)
     callback : receives the :class:`StudyEvent` of the batch and of each case
     light : summary-only cases (no result.nc, no figures), as a calibration runs them
+    follow_up : work that reuses the warm pool (the studies' files), called with the pool (or
+        None) and the two mappings returned, complete by then
 
     Returns
     -------
@@ -240,15 +265,20 @@ def run_groups(
 
     for digest in groups:
         copy_group(digest)  # models finished in one study's folder but not in another's
+    in_pool = bool(tasks) and client is None
+    in_pool = in_pool and (workers or os.cpu_count() or 1) > 1 and len(tasks) > 1
     if not tasks:
         pass
     elif client is not None:
         execute_dask(tasks, client, shared_filesystem, done)
-    elif (workers or os.cpu_count() or 1) == 1 or len(tasks) == 1:
+    elif not in_pool:
         # One process is enough for one case, and spares spawning an interpreter.
         execute_serial(tasks, done)
     else:
-        execute_pool(tasks, workers or os.cpu_count() or 1, done)
+        then = None if follow_up is None else lambda pool: follow_up(pool, how, errors)
+        execute_pool(tasks, workers or os.cpu_count() or 1, done, then)
+    if follow_up is not None and not in_pool:
+        follow_up(None, how, errors)
     return how, errors
 
 
