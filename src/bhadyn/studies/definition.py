@@ -39,15 +39,17 @@ BUILTIN_STUDIES = ("positions", "rpm", "wob", "friction")
 #: Folder of the built-in study files.
 STUDY_DIR = Path(__file__).parents[1] / "data" / "studies"
 
-#: The short form (``--short``, ``short = true``): a coarse mesh and few revolutions, so that
-#: CI runs every study in seconds. The numbers are rough (ranges within tens of per cent of the
-#: full form for the base case) but the states and trends are the same. Times in s.
+#: The short form (``--short``, ``short = true``): a coarse mesh, few revolutions and a loose
+#: error tolerance, so that CI runs every study in seconds. The numbers are rough (ranges
+#: within tens of per cent of the full form for the base case) but the states and trends are
+#: the same. Times in s; the tolerance as a share of the clearance per step.
 SHORT_OVERRIDES: dict[str, Any] = {
     "numerics.elements": 30,
     "solver.revolutions": 3,
     "window.transient_revolutions": 1,
     "operation.ramp_time": 0.2,
     "solver.dt": 0.002,
+    "solver.error_tolerance": 1e-4,
     "solver.output_interval": 0.004,
 }
 
