@@ -116,7 +116,7 @@ class CompiledStepper(Stepper):
         self._no_force = np.zeros((self.act_idx.size, 4))
         self.counts = np.zeros(2, dtype=np.int64)
         self.error = np.zeros(1)
-        self.work = np.zeros((5, n_dof))
+        self.work = np.zeros((13, n_dof))
         self.blocks = np.zeros((4, n_node, 6, 6))
         self._nodes = [np.zeros(n_node) for _ in range(2)]
         self._flags = [np.zeros(n_node, dtype=bool) for _ in range(2)]

@@ -183,19 +183,15 @@ def newton_kernel(
     step's local error estimate (as ``GeneralizedAlpha.error_norm``, max over the free DOFs of
     |β − 1/6| h² |a₁ − a₀| / scale). With ``reuse`` the
     factors in ``factors``/``W`` are kept between calls (``have_factors[0]`` says they hold).
-    ``work`` (5, 6 n) and ``blocks`` (4, n, 6, 6) are workspaces, zeros before the first call.
+    ``work`` (13, 6 n) and ``blocks`` (4, n, 6, 6) are workspaces, zeros before the first call.
     """
     am, af, be, ga = scheme[0], scheme[1], scheme[2], scheme[3]
     n_node = JD.shape[0]
     n_dof = 6 * n_node
-    q = np.zeros(n_dof)
-    v = np.zeros(n_dof)
-    a = np.zeros(n_dof)
-    g = np.zeros(n_dof)
-    qn = np.zeros(n_dof)
-    vn = np.zeros(n_dof)
-    an = np.zeros(n_dof)
-    gn = np.zeros(n_dof)
+    # the states over all DOFs: their fixed entries stay zero from call to call (only the
+    # free ones are copied in, and the scheme keeps zeros zero)
+    q, v, a, g = work[5], work[6], work[7], work[8]
+    qn, vn, an, gn = work[9], work[10], work[11], work[12]
     for j in range(free_idx.shape[0]):
         k = free_idx[j]
         q[k] = q_free[j]
@@ -224,39 +220,47 @@ def newton_kernel(
         for k in range(n_dof):
             an[k] = (qn[k] - q[k] - h * v[k]) * c_a - c_b * a[k]
             vn[k] = v[k] + h * ((1 - ga) * a[k] + ga * an[k])
-        node_loads(
-            qn,
-            vn,
-            an,
-            rate,
-            psi,
-            accel,
-            active,
-            clearance,
-            radius,
-            stiffness,
-            damping,
-            mu,
-            v_reg,
-            bow,
-            me,
-            psi0,
-            g_perp,
-            drag,
-            True,
-            force,
-            dq,
-            dv,
-            da,
-            normal,
-            gap,
-            iterate_contact,
-        )
-        if reuse and have_factors[0]:
+        # the tangent blocks only when a factorisation will use them: with the kept factors
+        # the loads alone, and the tangent after all if the contact set turns out changed
+        with_tangent = not reuse or not have_factors[0]
+        for _ in range(2):
+            node_loads(
+                qn,
+                vn,
+                an,
+                rate,
+                psi,
+                accel,
+                active,
+                clearance,
+                radius,
+                stiffness,
+                damping,
+                mu,
+                v_reg,
+                bow,
+                me,
+                psi0,
+                g_perp,
+                drag,
+                with_tangent,
+                force,
+                dq,
+                dv,
+                da,
+                normal,
+                gap,
+                iterate_contact,
+            )
+            if with_tangent:
+                break
             for i in range(n_node):
                 if iterate_contact[i] != factored_contact[i]:
                     have_factors[0] = False  # the contact set changed: refresh the tangent
                     break
+            if have_factors[0]:
+                break
+            with_tangent = True
         if reuse and iterations > 1:
             # modified Newton: the residual's linear part changes by J0 dx (J0 its exact
             # derivative), the loads' by their difference
