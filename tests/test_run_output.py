@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import time
 
 import numpy as np
 import pytest
@@ -97,15 +98,44 @@ def test_a_figure_that_fails_in_the_worker_is_named_in_the_summary(model, tmp_pa
 
 
 def test_an_unused_worker_stops_when_closed():
-    """A worker given no run (the command refused its input) is killed at once rather than
-    waited for through its warm-up; it has written nothing."""
+    """A worker given no run (the command refused its input) is stopped at once (SIGTERM,
+    which it unwinds) rather than waited for through its warm-up."""
     workers = OutputWorkers.start()
     assert workers is not None
     proc = workers._proc
     workers.close()
     assert not proc.is_alive()
-    assert proc.exitcode == -signal.SIGKILL
+    # stopped by SIGTERM (before its handler was set: -15), not killed after the timeout
+    assert proc.exitcode in (0, -signal.SIGTERM)
     workers.close()  # twice is harmless
+    workers = OutputWorkers.start()
+    assert workers is not None
+    proc = workers._proc
+    time.sleep(0.3)  # inside its warm-up: SIGTERM unwinds it
+    workers.close()
+    assert proc.exitcode == 0
+
+
+def test_a_failing_summary_stops_the_workers_and_propagates(model, tmp_path, monkeypatch):
+    """If the summary fails in the command after the solution went to the worker, the worker
+    and its files half stop (nothing is written behind the command's back, no temporary file
+    is left) and the error reaches the caller."""
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("no summary")
+
+    monkeypatch.setattr(ro, "run_summary", broken)  # in the command only: forked before
+    workers = OutputWorkers.start()
+    assert workers is not None
+    proc = workers._proc
+    try:
+        with pytest.raises(RuntimeError, match="no summary"):
+            run_job(model, tmp_path, duration=DURATION, workers=workers)
+        assert not proc.is_alive()
+    finally:
+        workers.close()
+    assert not any(p.name.startswith(".bhadyn-tmp-") for p in tmp_path.iterdir())
+    assert not (tmp_path / "trajectories.png").exists()
 
 
 def test_serial_output_can_be_asked_for(monkeypatch):

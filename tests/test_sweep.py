@@ -20,6 +20,7 @@ import pytest
 from typer.testing import CliRunner
 
 import bhadyn.studies.executors as executors
+import bhadyn.studies.report as report
 import bhadyn.studies.runner as runner
 from bhadyn.cli.app import app
 from bhadyn.model import ModelError, dump_toml, load_model
@@ -355,23 +356,44 @@ def test_studies_finish_in_the_pool_as_in_this_process(
     a = Study(name="a", set=TINY, axes=(("operation.rpm", (100, 300)),))
     b = Study(name="b", set=TINY, axes=(("wellbore.friction", (0.1, 0.3)),))
     serial = run_studies([a, b], tmp_path / "serial", workers=1)
+    real = runner.finish_study
+    finished_here: list[str] = []
+
+    def here(study: Study, *args: Any, **kw: Any) -> Any:
+        finished_here.append(study.name)
+        return real(study, *args, **kw)
+
+    # sent to the pool by reference, ``here`` is the real function there; called in this
+    # process (the fallback) it counts
+    here.__module__, here.__qualname__ = real.__module__, real.__qualname__
+    monkeypatch.setattr(report, "finish_study", here)
+    monkeypatch.setattr(runner, "finish_study", here)
     pooled = run_studies([a, b], tmp_path / "pool", workers=2)
+    assert finished_here == []  # both studies were finished in the pool
+    monkeypatch.undo()
     for one, two in zip(serial, pooled, strict=True):
         assert one.rows == two.rows
         assert sorted(f.name for f in one.files) == sorted(f.name for f in two.files)
         assert _csv(one.directory) == _csv(two.directory)
         assert (two.directory / f"{two.study.name}_trajectories.png").stat().st_size > 10_000
-    finished_here: list[str] = []
-    real = runner.finish_study
+    finished_here.clear()
 
-    def here(study: Study, *args: Any, **kw: Any) -> Any:  # a closure: it cannot be pickled
+    def closure(study: Study, *args: Any, **kw: Any) -> Any:  # cannot be pickled
         finished_here.append(study.name)
         return real(study, *args, **kw)
 
-    monkeypatch.setattr(runner, "finish_study", here)
+    monkeypatch.setattr(runner, "finish_study", closure)
     again = run_studies([a, b], tmp_path / "fallback", workers=2)
     assert sorted(finished_here) == ["a", "b"]
     assert [r.rows for r in again] == [r.rows for r in serial]
+
+
+def test_several_studies_need_a_folder_each(tmp_path: Path) -> None:
+    a = Study(name="a", set=TINY, axes=(("operation.rpm", (100,)),))
+    b = Study(name="b", set=TINY, axes=(("operation.rpm", (300,)),))
+    with pytest.raises(StudyError, match="a folder each"):
+        run_studies([a, b], tmp_path, workers=1, nest=False)
+    assert not any(tmp_path.iterdir())
 
 
 def test_a_failing_case_is_a_value_and_is_retried(

@@ -187,6 +187,21 @@ class Solver(Frozen):
     duration: Time | None = Field(default=None, gt=0, description="s")
     revolutions: float | None = Field(default=15.0, gt=0)
 
+    def step_rule(self) -> str:
+        """How the steps are chosen, in words (steps in s).
+
+        >>> Solver(revolutions=15).step_rule()
+        'error-controlled steps (tolerance 3e-05 of the clearance) from 0.001 s'
+        >>> Solver(revolutions=15, error_tolerance="off").step_rule()
+        'fixed steps of 0.001 s'
+        """
+        if self.error_tolerance == "off":
+            return f"fixed steps of {self.dt:g} s"
+        return (
+            f"error-controlled steps (tolerance {self.error_tolerance:g} of the clearance) "
+            f"from {self.dt:g} s"
+        )
+
     @field_validator("error_tolerance", mode="before")
     @classmethod
     def _tolerance(cls, value: Any) -> Any:

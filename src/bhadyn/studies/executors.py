@@ -125,8 +125,9 @@ def watch_parent(parent: int) -> None:
     """Pool worker initializer: ignore Ctrl-C (the parent ends the pool), end this process
     as soon as its parent ``parent`` (a process id) is gone, and at its normal end skip the
     interpreter's teardown of numba, matplotlib and the rest (0.4 s a worker, which the
-    pool's shutdown waits for): registered first, the exit runs after every other exit
-    handler, when the results have been sent and the files closed."""
+    pool's shutdown waits for): the exit runs after the exit handlers registered later (by
+    what the cases import), when the results have been sent and the files closed; the pool
+    reads no exit code."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     atexit.register(os._exit, 0)
 

@@ -34,7 +34,7 @@ def model_line(m: BHAModel) -> str:
         f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, μ "
         f"{m.wellbore.friction:g}, {m.n_elements} elements, "
         f"{value_label(m.solver.revolutions)} revolutions after a {m.operation.ramp_time:g} s "
-        f"ramp, dt {m.solver.dt:g} s"
+        f"ramp, {m.solver.step_rule()}"
     )
 
 

@@ -217,7 +217,7 @@ def position_reference_markdown(rows: Sequence[dict[str, Any]], model: BHAModel)
         f"Computed by bhadyn {__version__}: model `{m.name}`, {m.operation.rpm:g} r/min, "
         f"WOB {m.operation.wob:g} N, μ {m.wellbore.friction:g}, {m.n_elements} elements, "
         f"{value_label(m.solver.revolutions)} revolutions after a {m.operation.ramp_time:g} s ramp "
-        f"({value_label(m.window.transient_revolutions)} discarded), dt {m.solver.dt:g} s.",
+        f"({value_label(m.window.transient_revolutions)} discarded), {m.solver.step_rule()}.",
         f"Reference: {REFERENCE_SOURCES[reference_for(m)[0]]}, Li, Huang, Ni, Yu, Jiang, "
         "Energies 2020, 13, 925. Lateral displacement = peak-to-peak range over the steady "
         "window, from "

@@ -6,8 +6,8 @@ and matplotlib (the figures, its fonts) take about a second together, more than 
 itself. :class:`OutputWorkers` forks a worker before the solve, which imports those libraries
 and does one tiny piece of the work on the other core while the solver runs. After it, the
 solution goes to the worker (one pickle, about 50 MB for the default run), which forks once
-more: one half computes the summary, writes ``summary.json`` and draws the trajectories, the
-other writes ``result.nc`` and draws the time series, side by side; the command only waits.
+more: one half writes ``result.nc`` and draws the time series; the other waits for the
+summary, which the command computes and writes meanwhile, and draws the trajectories.
 Where fork is not available (not Linux, or ``BHADYN_SERIAL_OUTPUT=1``), or a worker fails,
 :func:`write_outputs` (or the part that failed) runs in the calling process instead: the same
 files and the same summary either way.
@@ -101,11 +101,23 @@ def _warm_up() -> None:  # pragma: no cover - runs in the child
     )
 
 
-def _serve(summary_conn: Connection, files_conn: Connection) -> None:  # pragma: no cover
+def _stop(signum: int, frame: Any) -> None:  # pragma: no cover - runs in the child
+    """SIGTERM in a worker: unwind (``finally`` blocks remove an atomic write's temporary
+    file and matplotlib's cache lock) instead of dying on the spot."""
+    raise SystemExit(128 + signum)
+
+
+def _serve(
+    summary_conn: Connection, files_conn: Connection, inherited: tuple[Connection, ...]
+) -> None:  # pragma: no cover - runs in the child
     """The worker's life (in the child): warm up, wait for a solution, then fork once more so
-    that the two halves run side by side, each reporting on its own pipe."""
+    that the two halves run side by side, each reporting on its own pipe. The command's ends
+    of the pipes (``inherited`` by the fork) are closed first, so that a command that closes
+    them or dies is seen here as the end of the pipe."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command stops the run, not its worker
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, _stop)
+    for conn in inherited:
+        conn.close()
     child = 0
     try:
         _warm_up()
@@ -120,7 +132,7 @@ def _serve(summary_conn: Connection, files_conn: Connection) -> None:  # pragma:
             _report(files_conn, lambda: _files_half(files_conn, sol, out, wanted, draw))
             os._exit(0)
         files_conn.close()
-        _report(summary_conn, lambda: _figure_half(summary_conn, sol, out, draw))
+        _report(summary_conn, lambda: _figure_half(summary_conn, sol, out, draw, child))
     except BaseException:  # noqa: BLE001 - reported to the parent, which does the work
         _send_failure(summary_conn)
     finally:
@@ -130,10 +142,16 @@ def _serve(summary_conn: Connection, files_conn: Connection) -> None:  # pragma:
 
 
 def _figure_half(
-    conn: Connection, sol: Solution, out: Path, draw: bool
+    conn: Connection, sol: Solution, out: Path, draw: bool, files_half: int
 ) -> str | None:  # pragma: no cover - runs in the child
-    """The trajectories, once the summary they show has come; the figure's error or None."""
-    summary = conn.recv()
+    """The trajectories, once the summary they show has come; the figure's error or None.
+    When no summary comes (the command failed or stopped before it), the files half
+    (process ``files_half``) is stopped too: nothing is written behind the command's back."""
+    try:
+        summary = conn.recv()
+    except (EOFError, OSError):
+        os.kill(files_half, signal.SIGTERM)
+        raise
     return _draw(lambda: _trajectories(sol, summary, out)) if draw else None
 
 
@@ -196,7 +214,8 @@ class OutputWorkers:
             parent, child = ctx.Pipe()
             self._conns[role] = parent
             ends.append(child)
-        self._proc = ctx.Process(target=_serve, args=tuple(ends), daemon=True)
+        mine = tuple(self._conns.values())
+        self._proc = ctx.Process(target=_serve, args=(*ends, mine), daemon=True)
         self._proc.start()
         self._used = False
         for end in ends:
@@ -220,34 +239,40 @@ class OutputWorkers:
         )
 
     def close(self) -> None:
-        """Release the worker: wait for one that was given a run's files, kill an unused one
-        (it has written nothing)."""
+        """Release the worker: wait for one that was given a run's files; stop an unused one
+        at once (SIGTERM: it unwinds, leaving no temporary file or lock behind)."""
         if not self._conns:
             return
         if not self._used:
-            self._proc.kill()
+            self._proc.terminate()
         for conn in self._conns.values():
             conn.close()
         self._conns = {}
-        self._proc.join(timeout=10)
+        self._proc.join(timeout=10 if self._used else 2)
         if self._proc.is_alive():
             self._proc.kill()
 
     def write(
         self, sol: Solution, out: Path, t_end: float, *, figures: bool, result: bool
     ) -> dict[str, Any]:
-        """Have the workers summarise ``sol`` and write its files into ``out``; the summary.
-        A part a worker could not do is done here, so the files are the same either way."""
+        """Summarise ``sol`` here and have the workers write its files into ``out``; the
+        summary. A part a worker could not do is done here, so the files are the same either
+        way. If the summary fails (or the command is interrupted meanwhile) the workers are
+        stopped, with nothing written, and the error propagates."""
         job = pickle.dumps(
             (sol, out, {"result": result, "figures": figures}), protocol=pickle.HIGHEST_PROTOCOL
         )
         a, b = self._conns["summary"], self._conns["files"]
         self._used = sent = _send(a, job)  # the worker forks: halves report on a and b
-        # The summary here, while the worker writes result.nc: this process has the compiled
-        # filter loaded, the worker has not; the trajectories wait for it.
-        summary = run_summary(sol, t_end)
-        write_summary(out, summary)
-        sent = sent and _send(a, pickle.dumps(summary, protocol=pickle.HIGHEST_PROTOCOL))
+        # The summary here, while the worker writes result.nc: this process has numba's
+        # target loaded for the compiled filter, the worker has not; the trajectories wait.
+        try:
+            summary = run_summary(sol, t_end)
+            write_summary(out, summary)
+        except BaseException:
+            self.close()  # the figure half sees the pipe end and stops the files half
+            raise
+        _send(a, pickle.dumps(summary, protocol=pickle.HIGHEST_PROTOCOL))
         got_b = _receive(b) if sent else ("failed", None)
         draw = figures and sol.t.size >= 2
         errors: list[str] = []

@@ -102,6 +102,8 @@ def run_studies(
     nest = len(studies) > 1 if nest is None else nest
     if len({s.name for s in studies}) != len(studies):
         raise StudyError("two studies of one call share a name")
+    if not nest and len(studies) > 1:
+        raise StudyError("several studies need a folder each: nest=True (out/<name>/)")
     plans = [
         (
             s,
@@ -168,10 +170,17 @@ def _results(
         jobs.append((study, sdir, tuple(case_results)))
     if pool is None or len(jobs) < 2:
         return [finish_study(*job, figures=figures) for job in jobs]
-    futures = [pool.submit(finish_study, *job, figures=figures) for job in jobs]
+    futures: list[Any] = []
+    for job in jobs:
+        try:
+            futures.append(pool.submit(finish_study, *job, figures=figures))
+        except Exception:  # noqa: BLE001 - a pool broken by a dead case worker
+            futures.append(None)
     results = []
     for job, fut in zip(jobs, futures, strict=True):
         try:
+            if fut is None:
+                raise RuntimeError("not submitted")
             results.append(fut.result())
         except Exception:  # noqa: BLE001 - a worker that died or failed: finish it here
             results.append(finish_study(*job, figures=figures))

@@ -33,7 +33,8 @@ class StepPolicy:
     dt_min: float = 1e-6
     max_contact_change: float = 0.25
     #: Local error per step the step size is held to, as a share of the length scale of the
-    #: convergence test (the clearance); None: fixed steps.
+    #: convergence test (the clearance); None: fixed steps. (A model's ``solver`` section
+    #: defaults to error control; this policy, built by hand, to fixed steps.)
     error_tolerance: float | None = None
     #: The largest step error control may take, s (None: the output interval).
     dt_max: float | None = None

@@ -23,7 +23,10 @@ from bhadyn.solve.transient.stats import Stats
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["OutputPolicy", "Recorder"]
+__all__ = ["INITIAL_BYTES", "OutputPolicy", "Recorder"]
+
+#: The most a recorder allocates before the first step, bytes (the default run needs 52 MB).
+INITIAL_BYTES = 256 * 2**20
 
 
 @dataclass
@@ -51,7 +54,8 @@ class OutputPolicy:
 
 class Recorder:
     """Stores the recorded states of a run on a system, in arrays of ``capacity`` states
-    (the expected number) that grow by doubling; the solution's fields are views of them."""
+    (the expected number, at most :data:`INITIAL_BYTES` of them at first) that grow by
+    doubling; the solution's fields are views of them."""
 
     def __init__(self, system: System, dyn: Dynamics, drive: Drive, capacity: int = 64):
         self.system = system
@@ -59,7 +63,9 @@ class Recorder:
         self.drive = drive
         self.n = 0
         n_node = system.mesh.n_node
-        cap = max(int(capacity), 1)
+        # at most INITIAL_BYTES at first: a long run grows its storage as it goes
+        per_state = 8 * n_node * (2 * DOF_PER_NODE + 1)
+        cap = max(min(int(capacity), INITIAL_BYTES // per_state), 1)
         self._t = np.zeros(cap)
         self._u = np.zeros((cap, n_node, DOF_PER_NODE))
         self._v = np.zeros((cap, n_node, DOF_PER_NODE))
