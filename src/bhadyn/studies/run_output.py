@@ -5,7 +5,8 @@ A run's output costs mostly imports and first uses: xarray with h5netcdf (the re
 and matplotlib (the figures, its fonts) take about a second together, more than the writing
 itself. :class:`OutputWorkers` forks a worker before the solve, which imports those libraries
 and does one tiny piece of the work on the other core while the solver runs. After it, the
-solution goes to the worker (one pickle, about 50 MB for the default run), which forks once
+solution goes to the worker (:mod:`bhadyn.studies.handover`: its 52 MB of node fields for the
+default run through a file in shared memory, the rest as a pickle), which forks once
 more: one half writes ``result.nc`` and draws the time series; the other waits for the
 summary, which the command computes and writes meanwhile, and draws the trajectories.
 Where fork is not available (not Linux, or ``BHADYN_SERIAL_OUTPUT=1``), or a worker fails,
@@ -34,6 +35,7 @@ from bhadyn.io import save_figure, save_result, write_text
 from bhadyn.jsonable import json_ready
 from bhadyn.plot import plot_timeseries, plot_trajectories
 from bhadyn.solve import Solution
+from bhadyn.studies.handover import pack, unpack
 
 __all__ = ["FIGURES", "RESULT", "SUMMARY", "OutputWorkers", "write_outputs"]
 
@@ -124,7 +126,7 @@ def _serve(
         job = summary_conn.recv_bytes()
         if not job:
             return
-        sol, out, wanted = pickle.loads(job)
+        sol, (out, wanted) = unpack(job)
         draw = wanted["figures"] and sol.t.size >= 2
         child = os.fork()
         if child == 0:  # the files half: result.nc and the time series
@@ -259,9 +261,16 @@ class OutputWorkers:
         summary. A part a worker could not do is done here, so the files are the same either
         way. If the summary fails (or the command is interrupted meanwhile) the workers are
         stopped, with nothing written, and the error propagates."""
-        job = pickle.dumps(
-            (sol, out, {"result": result, "figures": figures}), protocol=pickle.HIGHEST_PROTOCOL
-        )
+        job, shared = pack(sol, (out, {"result": result, "figures": figures}))
+        try:
+            return self._write(job, sol, out, t_end, figures=figures, result=result)
+        finally:
+            if shared is not None:  # mapped and removed by the worker, unless it failed
+                shared.unlink(missing_ok=True)
+
+    def _write(
+        self, job: bytes, sol: Solution, out: Path, t_end: float, *, figures: bool, result: bool
+    ) -> dict[str, Any]:
         a, b = self._conns["summary"], self._conns["files"]
         self._used = sent = _send(a, job)  # the worker forks: halves report on a and b
         # The summary here, while the worker writes result.nc: this process has numba's

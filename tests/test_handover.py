@@ -1,0 +1,51 @@
+"""A solution handed to another process: the node fields through a file in shared memory,
+the rest as a pickle; the same solution comes out either way."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bhadyn.model import load_model
+from bhadyn.solve import simulate
+from bhadyn.studies import handover
+
+
+@pytest.fixture(scope="module")
+def sol():
+    model = load_model("lab-rig", ["numerics.elements=12", "operation.rpm=300"])
+    return simulate(model, duration=0.1)
+
+
+def _same(a, b) -> None:
+    for name in ("s", "t", "u", "v", "contact_force", "clearance"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert a.model == b.model and a.status == b.status and a.message == b.message
+    assert dict(a.stats) == dict(b.stats)
+
+
+@pytest.mark.skipif(not handover.SHARED_MEMORY.is_dir(), reason="no /dev/shm")
+def test_the_node_fields_go_through_shared_memory_and_the_file_is_removed(sol):
+    data, path = handover.pack(sol, {"extra": 1})
+    assert path is not None and path.parent == handover.SHARED_MEMORY and path.is_file()
+    assert len(data) < sol.u.nbytes / 10  # the fields are not in the pickle
+    back, extra = handover.unpack(data)
+    assert not path.exists()  # removed once mapped
+    assert extra == {"extra": 1}
+    _same(back, sol)
+    assert not back.u.flags.writeable
+
+
+def test_without_room_in_shared_memory_the_fields_travel_in_the_pickle(sol, monkeypatch):
+    for folder, margin in ((Path("/nonexistent-shm"), handover.MARGIN), (None, 2**62)):
+        if folder is not None:
+            monkeypatch.setattr(handover, "SHARED_MEMORY", folder)
+        monkeypatch.setattr(handover, "MARGIN", margin)
+        data, path = handover.pack(sol)
+        assert path is None and len(data) > sol.u.nbytes
+        back, extra = handover.unpack(data)
+        assert extra is None
+        _same(back, sol)
+        monkeypatch.undo()
