@@ -12,6 +12,11 @@ them; each command lives in its own module of :mod:`bhadyn.cli`, what they share
 
 from __future__ import annotations
 
+import atexit
+import os
+import sys
+import threading
+
 import typer
 
 from bhadyn.cli.buckling import buckling
@@ -40,9 +45,36 @@ app.command(name="map")(guarded(map_))
 app.command()(guarded(report))
 
 
-def main() -> None:  # pragma: no cover
-    """Run the command line (the ``bhadyn`` console script calls :data:`app` directly)."""
-    app()
+def main() -> None:  # pragma: no cover - exits the process
+    """Run the command line and end the process: the ``bhadyn`` console script.
+
+    After the command (its files written and closed, its worker processes joined), the
+    streams are flushed and the exit handlers run, then the process ends without the
+    interpreter's teardown of its modules (numba's and LLVM's, matplotlib's, xarray's...),
+    which cost 0.3-0.4 s of every ``bhadyn run`` on a 2-core machine. The exit code is the
+    command's. :data:`app` itself (what tests and ``CliRunner`` call) exits normally."""
+    code: int | str | None = 0
+    try:
+        app()
+    except SystemExit as stop:
+        code = stop.code
+    if code is None:
+        code = 0
+    elif not isinstance(code, int):
+        print(code, file=sys.stderr)
+        code = 1
+    # what the interpreter does before its teardown: join the threads that are not daemons,
+    # run the exit handlers (multiprocessing's among them), flush the streams
+    for thread in threading.enumerate():
+        if thread is not threading.main_thread() and not thread.daemon:
+            thread.join()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover
