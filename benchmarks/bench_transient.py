@@ -18,6 +18,7 @@ Each timed run is preceded by a short warm-up in the same process (numba's cache
 Usage::
 
     python benchmarks/bench_transient.py                 # 1 and 2, Markdown on stdout
+    python benchmarks/bench_transient.py --best-of 5 --no-scaling  # 1, best of 5 runs each
     python benchmarks/bench_transient.py --processes --profile
 
 Results are recorded in benchmarks/README.md.
@@ -66,12 +67,16 @@ CASES = (
 )
 
 
-def timed_run(source: str | None, overrides: list[str], duration: float | None) -> dict:
+def timed_run(
+    source: str | None, overrides: list[str], duration: float | None, best_of: int = 1
+) -> dict:
     model = load_model(source, overrides)
     simulate(model, duration=0.01)  # warm-up: numba's cache, first allocations
-    start = time.perf_counter()
-    sol = simulate(model, duration=duration)
-    wall = time.perf_counter() - start
+    wall = float("inf")
+    for _ in range(max(best_of, 1)):
+        start = time.perf_counter()
+        sol = simulate(model, duration=duration)
+        wall = min(wall, time.perf_counter() - start)
     st = sol.stats
     return {
         "status": sol.status.name,
@@ -85,15 +90,18 @@ def timed_run(source: str | None, overrides: list[str], duration: float | None) 
     }
 
 
-def side_by_side() -> str:
+def side_by_side(best_of: int = 1) -> str:
     out = (
-        "**Before and after** (solver only, one process, one thread)\n\n"
+        f"**Before and after** (solver only, one process, one thread, best of {best_of})\n\n"
         "| case | step | wall s | simulated s / wall s | steps | Newton/step "
         "| factorisations | speed-up |\n|---|---|---|---|---|---|---|---|\n"
     )
     for name, source, over, duration in CASES:
         variants = VARIANTS if FIXED not in over else VARIANTS[:2]
-        runs = [(label, timed_run(source, [*over, *sets], duration)) for label, sets in variants]
+        runs = [
+            (label, timed_run(source, [*over, *sets], duration, best_of))
+            for label, sets in variants
+        ]
         before = runs[0][1]
         for label, r in runs:
             gain = before["wall_s"] / r["wall_s"]
@@ -212,6 +220,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scaling-duration", type=float, default=1.0, help="s per mesh")
     parser.add_argument("--repeat", type=int, default=1, help="runs per mesh (best kept)")
     parser.add_argument("--no-default", action="store_true", help="skip the side-by-side table")
+    parser.add_argument(
+        "--best-of", type=int, default=1, help="side by side: runs per case (best kept)"
+    )
     parser.add_argument("--processes", action="store_true", help="time whole CLI processes")
     parser.add_argument("--no-scaling", action="store_true", help="skip the mesh scaling")
     parser.add_argument("--profile", action="store_true", help="cProfile a short run")
@@ -221,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
 
     print(machine() + "\n")
     if not args.no_default:
-        print(side_by_side())
+        print(side_by_side(args.best_of))
     if not args.no_scaling:
         print(scaling(args.scaling_duration, args.repeat))
     if args.processes:
