@@ -279,3 +279,25 @@ def test_scale_defaults_to_the_built_in_field_prototype(runner):
     default = run_json(runner, "scale", "--json")
     assert default == run_json(runner, "scale", "--field", "field-prototype", "--json")
     assert default["lab"]["name"] == "li2020-model"
+
+
+def test_the_console_script_keeps_the_commands_exit_codes_and_output():
+    """``bhadyn`` (``bhadyn.cli:main``) ends the process without the interpreter's teardown;
+    the command's exit code and its output on both streams are kept."""
+    import subprocess
+    import sys
+
+    def console(*args: str) -> subprocess.CompletedProcess[str]:
+        code = "from bhadyn.cli import main; main()"
+        return subprocess.run(
+            [sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=120
+        )
+
+    ok = console("check", "--json")
+    assert ok.returncode == 0, ok.stderr
+    assert json.loads(ok.stdout)["model"]["name"] == "li2020-model"
+    bad = console("check", "--set", "solver.error_tolerance=2")
+    assert bad.returncode == 2
+    assert "solver.error_tolerance" in bad.stderr and "between 0 and 1" in " ".join(
+        bad.stderr.split()
+    )

@@ -3,6 +3,7 @@ the rest as a pickle; the same solution comes out either way."""
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +28,10 @@ def _same(a, b) -> None:
 
 
 @pytest.mark.skipif(not handover.SHARED_MEMORY.is_dir(), reason="no /dev/shm")
-def test_the_node_fields_go_through_shared_memory_and_the_file_is_removed(sol):
+def test_the_node_fields_go_through_shared_memory_and_the_file_is_removed(sol, monkeypatch):
+    if shutil.disk_usage(handover.SHARED_MEMORY).free < 4 * sol.u.nbytes:
+        pytest.skip("no room in /dev/shm")
+    monkeypatch.setattr(handover, "MARGIN", 0)
     data, path = handover.pack(sol, {"extra": 1})
     assert path is not None and path.parent == handover.SHARED_MEMORY and path.is_file()
     assert len(data) < sol.u.nbytes / 10  # the fields are not in the pickle
@@ -49,3 +53,15 @@ def test_without_room_in_shared_memory_the_fields_travel_in_the_pickle(sol, monk
         assert extra is None
         _same(back, sol)
         monkeypatch.undo()
+
+
+def test_an_interrupted_pack_leaves_nothing_in_shared_memory(sol, monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(handover.pickle, "dumps", interrupted)
+    before = set(handover.SHARED_MEMORY.iterdir()) if handover.SHARED_MEMORY.is_dir() else set()
+    with pytest.raises(KeyboardInterrupt):
+        handover.pack(sol)
+    after = set(handover.SHARED_MEMORY.iterdir()) if handover.SHARED_MEMORY.is_dir() else set()
+    assert after == before

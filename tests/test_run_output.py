@@ -7,6 +7,7 @@ import json
 import os
 import signal
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -124,18 +125,23 @@ def test_a_failing_summary_stops_the_workers_and_propagates(model, tmp_path, mon
     def broken(*args, **kwargs):
         raise RuntimeError("no summary")
 
-    monkeypatch.setattr(ro, "run_summary", broken)  # in the command only: forked before
+    monkeypatch.setattr(ro, "run_summary", broken)  # called in the command, not the worker
     workers = OutputWorkers.start()
     assert workers is not None
     proc = workers._proc
+    shm = Path("/dev/shm")
+    mine = f".bhadyn-tmp-{os.getpid()}-"
     try:
         with pytest.raises(RuntimeError, match="no summary"):
             run_job(model, tmp_path, duration=DURATION, workers=workers)
         assert not proc.is_alive()
+        assert proc.exitcode == 0  # stopped by SIGTERM, which it unwound: not killed
     finally:
         workers.close()
     assert not any(p.name.startswith(".bhadyn-tmp-") for p in tmp_path.iterdir())
     assert not (tmp_path / "trajectories.png").exists()
+    if shm.is_dir():
+        assert not any(p.name.startswith(mine) for p in shm.iterdir())
 
 
 def test_serial_output_can_be_asked_for(monkeypatch):

@@ -388,6 +388,23 @@ def test_studies_finish_in_the_pool_as_in_this_process(
     assert [r.rows for r in again] == [r.rows for r in serial]
 
 
+def test_a_broken_pool_finishes_the_studies_here(tmp_path: Path) -> None:
+    """A pool broken by a dead case worker refuses new work: the studies are finished in
+    this process, not lost."""
+    a = Study(name="a", set=TINY, axes=(("operation.rpm", (100,)),))
+    b = Study(name="b", set=TINY, axes=(("operation.rpm", (300,)),))
+    done = run_studies([a, b], tmp_path, workers=1)
+
+    class Broken:
+        def submit(self, *args: Any, **kw: Any) -> Any:
+            raise RuntimeError("a process in the pool was terminated abruptly")
+
+    plans = [(s, tmp_path / s.name, plan_cases(s)) for s in (a, b)]
+    how = {sdir / "cases" / c.id: "run" for _, sdir, cases in plans for c in cases}
+    again = runner._results(plans, how, {}, True, Broken())
+    assert [r.rows for r in again] == [r.rows for r in done]
+
+
 def test_several_studies_need_a_folder_each(tmp_path: Path) -> None:
     a = Study(name="a", set=TINY, axes=(("operation.rpm", (100,)),))
     b = Study(name="b", set=TINY, axes=(("operation.rpm", (300,)),))

@@ -48,8 +48,8 @@ app.command()(guarded(report))
 def main() -> None:  # pragma: no cover - exits the process
     """Run the command line and end the process: the ``bhadyn`` console script.
 
-    After the command (its files written and closed, its worker processes joined), the
-    streams are flushed and the exit handlers run, then the process ends without the
+    After the command (its files written and closed, its worker processes joined), the exit
+    handlers run and the streams are flushed, then the process ends without the
     interpreter's teardown of its modules (numba's and LLVM's, matplotlib's, xarray's...),
     which cost 0.3-0.4 s of every ``bhadyn run`` on a 2-core machine. The exit code is the
     command's. :data:`app` itself (what tests and ``CliRunner`` call) exits normally."""
@@ -63,17 +63,21 @@ def main() -> None:  # pragma: no cover - exits the process
     elif not isinstance(code, int):
         print(code, file=sys.stderr)
         code = 1
-    # what the interpreter does before its teardown: join the threads that are not daemons,
-    # run the exit handlers (multiprocessing's among them), flush the streams
-    for thread in threading.enumerate():
-        if thread is not threading.main_thread() and not thread.daemon:
-            thread.join()
+    main_thread = threading.main_thread()
+    if any(t is not main_thread and t.is_alive() and not t.daemon for t in threading.enumerate()):
+        sys.exit(code)  # a thread still at work: the interpreter's own shutdown joins it
+    # what the interpreter does before its teardown: the exit handlers (multiprocessing's
+    # among them), then the streams; output that cannot be written fails the command (120,
+    # as the interpreter's own exit would)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
+        if stream is None:
+            continue
         try:
             stream.flush()
         except (OSError, ValueError):
-            pass
+            if stream is sys.stdout:
+                code = code or 120
     os._exit(code)
 
 

@@ -55,7 +55,7 @@ def run(
 
     # The output worker is forked first (no progress-bar thread yet): it imports the output
     # libraries on the other core while the model loads and the solver runs, then writes the
-    # files. One that is not needed (bad input) is killed.
+    # files. One that is not needed (bad input) is stopped.
     workers = OutputWorkers.start()
     try:
         m, sets, t_end = _prepared(model, set_, duration, revolutions, out)

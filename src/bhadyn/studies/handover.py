@@ -45,14 +45,18 @@ def pack(sol: Solution, extra: Any = None) -> tuple[bytes, Path | None]:
     path = _write(arrays, size) if size > 0 else None
     if path is None:
         return pickle.dumps((sol, None, (), extra), protocol=pickle.HIGHEST_PROTOCOL), None
-    layout, offset = [], 0
-    for name, a in zip(LARGE, arrays, strict=True):
-        layout.append((name, a.dtype.str, a.shape, offset))
-        offset += a.nbytes
-    empty = np.zeros(0)
-    light = replace(sol, u=empty, v=empty, contact_force=empty)
-    data = (light, str(path), tuple(layout), extra)
-    return pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL), path
+    try:
+        layout, offset = [], 0
+        for name, a in zip(LARGE, arrays, strict=True):
+            layout.append((name, a.dtype.str, a.shape, offset))
+            offset += a.nbytes
+        empty = np.zeros(0)
+        light = replace(sol, u=empty, v=empty, contact_force=empty)
+        data = (light, str(path), tuple(layout), extra)
+        return pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL), path
+    except BaseException:
+        path.unlink(missing_ok=True)
+        raise
 
 
 def unpack(data: bytes) -> tuple[Solution, Any]:
@@ -80,7 +84,9 @@ def _write(arrays: list[NDArray[Any]], size: int) -> Path | None:
     try:
         if not SHARED_MEMORY.is_dir() or shutil.disk_usage(SHARED_MEMORY).free < size + MARGIN:
             return None
-        fd, name = tempfile.mkstemp(prefix=TEMP_PREFIX, suffix=".arrays", dir=SHARED_MEMORY)
+        fd, name = tempfile.mkstemp(
+            prefix=f"{TEMP_PREFIX}{os.getpid()}-", suffix=".arrays", dir=SHARED_MEMORY
+        )
     except OSError:
         return None
     path = Path(name)
@@ -91,4 +97,7 @@ def _write(arrays: list[NDArray[Any]], size: int) -> Path | None:
     except OSError:
         path.unlink(missing_ok=True)
         return None
+    except BaseException:  # interrupted mid-write: nothing is left behind
+        path.unlink(missing_ok=True)
+        raise
     return path

@@ -85,7 +85,7 @@ def _warm_up() -> None:  # pragma: no cover - runs in the child
     """Import the output libraries and do one tiny piece of the work in memory (xarray finds
     its backends and h5py loads HDF5, matplotlib loads its fonts on first use), so that none
     of it waits for the solution. Nothing is written to disk: a worker that is not needed is
-    killed."""
+    stopped."""
     for name in _WARM:
         importlib.import_module(name)
     import matplotlib
@@ -115,13 +115,15 @@ def _serve(
     """The worker's life (in the child): warm up, wait for a solution, then fork once more so
     that the two halves run side by side, each reporting on its own pipe. The command's ends
     of the pipes (``inherited`` by the fork) are closed first, so that a command that closes
-    them or dies is seen here as the end of the pipe."""
+    them or dies is seen here as the end of the pipe. The worker leads its own process group,
+    so that the command can stop both halves with one signal."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command stops the run, not its worker
-    signal.signal(signal.SIGTERM, _stop)
-    for conn in inherited:
-        conn.close()
     child = 0
     try:
+        signal.signal(signal.SIGTERM, _stop)
+        os.setpgid(0, 0)
+        for conn in inherited:
+            conn.close()
         _warm_up()
         job = summary_conn.recv_bytes()
         if not job:
@@ -240,30 +242,51 @@ class OutputWorkers:
             and os.environ.get("BHADYN_SERIAL_OUTPUT", "") not in ("1", "true", "yes")
         )
 
-    def close(self) -> None:
-        """Release the worker: wait for one that was given a run's files; stop an unused one
-        at once (SIGTERM: it unwinds, leaving no temporary file or lock behind)."""
+    def close(self, stop: bool = False) -> None:
+        """Release the worker: wait for one that was given a run's files; stop an unused one,
+        or any when ``stop``, at once (SIGTERM to its process group, both halves: they unwind,
+        leaving no temporary file or lock behind), and kill what is left after a grace."""
         if not self._conns:
             return
-        if not self._used:
-            self._proc.terminate()
+        stop = stop or not self._used
+        if stop:
+            self._signal(signal.SIGTERM)
         for conn in self._conns.values():
             conn.close()
         self._conns = {}
-        self._proc.join(timeout=10 if self._used else 2)
+        self._proc.join(timeout=2 if stop else 10)
         if self._proc.is_alive():
-            self._proc.kill()
+            self._signal(signal.SIGKILL)
+            self._proc.join(timeout=2)
+
+    def _signal(self, signum: int) -> None:
+        """Send ``signum`` to the worker's process group (the worker alone, if it has not made
+        its group yet)."""
+        pid = self._proc.pid
+        if pid is None:
+            return
+        try:
+            if os.getpgid(pid) == pid:
+                os.killpg(pid, signum)
+            else:
+                os.kill(pid, signum)
+        except (ProcessLookupError, PermissionError):
+            pass
 
     def write(
         self, sol: Solution, out: Path, t_end: float, *, figures: bool, result: bool
     ) -> dict[str, Any]:
         """Summarise ``sol`` here and have the workers write its files into ``out``; the
         summary. A part a worker could not do is done here, so the files are the same either
-        way. If the summary fails (or the command is interrupted meanwhile) the workers are
-        stopped, with nothing written, and the error propagates."""
-        job, shared = pack(sol, (out, {"result": result, "figures": figures}))
+        way. If anything here fails, or the command is interrupted meanwhile, the workers are
+        stopped before the error propagates: nothing is written behind the command's back."""
+        shared: Path | None = None
         try:
+            job, shared = pack(sol, (out, {"result": result, "figures": figures}))
             return self._write(job, sol, out, t_end, figures=figures, result=result)
+        except BaseException:
+            self.close(stop=True)
+            raise
         finally:
             if shared is not None:  # mapped and removed by the worker, unless it failed
                 shared.unlink(missing_ok=True)
@@ -275,13 +298,10 @@ class OutputWorkers:
         self._used = sent = _send(a, job)  # the worker forks: halves report on a and b
         # The summary here, while the worker writes result.nc: this process has numba's
         # target loaded for the compiled filter, the worker has not; the trajectories wait.
-        try:
-            summary = run_summary(sol, t_end)
-            write_summary(out, summary)
-        except BaseException:
-            self.close()  # the figure half sees the pipe end and stops the files half
-            raise
-        _send(a, pickle.dumps(summary, protocol=pickle.HIGHEST_PROTOCOL))
+        summary = run_summary(sol, t_end)
+        write_summary(out, summary)
+        if not _send(a, pickle.dumps(summary, protocol=pickle.HIGHEST_PROTOCOL)):
+            a.close()  # the figure half sees the end of its pipe
         got_b = _receive(b) if sent else ("failed", None)
         draw = figures and sol.t.size >= 2
         errors: list[str] = []
