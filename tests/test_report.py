@@ -209,7 +209,8 @@ def test_position_series_reproduce_the_stored_contact_force(run_dir: Path) -> No
         node = sol.nearest_node(float(s))
         from bhadyn.model import build_mesh
 
-        normal, _ = _contact_at(sol, sol.model, [node], [build_mesh(sol.model).nearest_node(s)])
+        mesh = build_mesh(sol.model)
+        normal, _ = _contact_at(sol, [node], [mesh.nearest_node(s)], mesh)
         np.testing.assert_allclose(normal[:, 0], stored, atol=1e-3 * max(stored.max(), 1e-9))
         # Coulomb: |torque| <= μ F_n R where the string slides on the wall
         bound = sol.model.wellbore.friction * normal[:, 0] * 0.0025  # R = 2.5 mm

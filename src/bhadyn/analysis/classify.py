@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from enum import StrEnum
 from typing import Any
 
@@ -224,7 +224,7 @@ def _between(low: float, high: float) -> _Criterion:
 
 
 def _on(measure: str, criterion: _Criterion) -> _Criterion:
-    return _Criterion(measure, criterion.test, criterion.text, criterion.low, criterion.high)
+    return replace(criterion, measure=measure)
 
 
 #: The unit in which :func:`state_miss` counts a criterion's shortfall, per measure: a tenth
@@ -338,6 +338,16 @@ def _octaves(value: float) -> float:
     return min(max(math.log2(value), -_LOG_CAP), _LOG_CAP)
 
 
+def _frame(criterion: _Criterion, value: float) -> tuple[float, float, float, float]:
+    """``value`` and the criterion's bounds on the scale :func:`state_miss` measures on, and
+    the unit there: octaves (unit 1) for the sense ratio, else the measure's own scale in
+    :data:`_MISS_UNIT`."""
+    if criterion.measure in _LOG_MEASURES:
+        lo, hi = _log_bounds(criterion)
+        return _octaves(value), lo, hi, 1.0
+    return value, criterion.low, criterion.high, _MISS_UNIT.get(criterion.measure, 1.0)
+
+
 def _shortfall(criterion: _Criterion, value: float, margin: float = 0.0) -> float:
     """How far ``value`` lies outside the criterion's bounds, each moved ``margin`` units
     inward, in the measure's unit (0 inside); NaN counts as one unit outside unless the
@@ -346,13 +356,9 @@ def _shortfall(criterion: _Criterion, value: float, margin: float = 0.0) -> floa
         return 0.0 if criterion.test(value) else 1.0
     if margin == 0.0 and criterion.test(value):
         return 0.0
-    if criterion.measure in _LOG_MEASURES:
-        lo, hi = _log_bounds(criterion)
-        v = _octaves(value)
-        return max(lo + margin - v, v - hi + margin, 0.0)
-    unit = _MISS_UNIT.get(criterion.measure, 1.0)
+    v, lo, hi, unit = _frame(criterion, value)
     room = margin * unit
-    return max(criterion.low + room - value, value - criterion.high + room, 0.0) / unit
+    return max(lo + room - v, v - hi + room, 0.0) / unit
 
 
 def _surplus(criteria: list[_Criterion], measures: dict[str, float]) -> float:
@@ -360,14 +366,11 @@ def _surplus(criteria: list[_Criterion], measures: dict[str, float]) -> float:
     :func:`_shortfall` (the distance to leave that state)."""
     margins = []
     for c in criteria:
-        v = measures[c.measure]
-        if math.isnan(v):
+        if math.isnan(measures[c.measure]):
             margins.append(1.0)
-        elif c.measure in _LOG_MEASURES:
-            lo, hi = _log_bounds(c)
-            margins.append(min(_octaves(v) - lo, hi - _octaves(v)))
-        else:
-            margins.append(min(v - c.low, c.high - v) / _MISS_UNIT.get(c.measure, 1.0))
+            continue
+        v, lo, hi, unit = _frame(c, measures[c.measure])
+        margins.append(min(v - lo, hi - v) / unit)
     return max(min(margins), 0.0)
 
 
@@ -428,14 +431,10 @@ def state_miss(
     if isinstance(metrics, TrajectoryMetrics):
         measures = _measures(metrics)
     else:
-        given = {k: float(v) for k, v in metrics.items() if isinstance(v, (int, float))}
-        names = ("r_mean_over_c", "r_std_over_c", *_MISS_UNIT, *_LOG_MEASURES)
-        measures = {k: given.get(k, math.nan) for k in names}
-        if "radial_variation" in given:
-            measures["radial_variation"] = given["radial_variation"]
-        else:
-            r_mean, r_std = measures["r_mean_over_c"], measures["r_std_over_c"]
-            measures["radial_variation"] = r_std / r_mean if r_mean > 0.0 else math.nan
+        numbers = {k: v for k, v in metrics.items() if isinstance(v, (int, float))}
+        measures = _measures(TrajectoryMetrics.from_dict(numbers))
+        if "radial_variation" in numbers:  # a mapping may give it directly
+            measures["radial_variation"] = float(numbers["radial_variation"])
     miss = 0.0
     for st, criteria in _rules(thresholds):
         if st is wanted:

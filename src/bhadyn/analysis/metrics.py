@@ -24,7 +24,8 @@ why they are counted per cycle) in :mod:`bhadyn.analysis.crossings`.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -152,6 +153,26 @@ class TrajectoryMetrics:
         """
         out: dict[str, Any] = json_ready(asdict(self))
         return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrajectoryMetrics:
+        """The measures back from :meth:`to_dict`'s values (as in ``summary.json``): a
+        missing value or None becomes NaN (no direction, no samples).
+
+        >>> m = TrajectoryMetrics.from_dict({"contact_fraction": 0.5, "samples": 10})
+        >>> m.contact_fraction, m.samples, m.whirl_direction, math.isnan(m.rpm)
+        (0.5, 10, 'none', True)
+        """
+        values: dict[str, Any] = {}
+        for f in fields(cls):
+            v = data.get(f.name)
+            if f.name == "whirl_direction":
+                values[f.name] = str(v or "none")
+            elif f.name == "samples":
+                values[f.name] = int(v or 0)
+            else:
+                values[f.name] = math.nan if v is None else float(v)
+        return cls(**values)
 
 
 def trajectory_metrics(

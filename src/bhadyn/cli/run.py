@@ -15,6 +15,7 @@ from bhadyn.cli.common import (
     SOLVER_FAILURE,
     JsonOpt,
     ModelArg,
+    QuietOpt,
     SetOpt,
     StopSignals,
     check_out,
@@ -43,7 +44,7 @@ def run(
     ] = None,
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("bhadyn-out"),
     as_json: JsonOpt = False,
-    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    quiet: QuietOpt = False,
     report: ReportOpt = False,
 ) -> None:
     """Simulate the model in time (default: the laboratory rig's base case) and write

@@ -60,11 +60,11 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
-from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
+from scipy.linalg import cho_solve_banded
 
 from bhadyn.fe import System
 from bhadyn.model import DOF_PER_NODE, UX, UY
-from bhadyn.solve.wall_algebra import _upper_banded, is_definite, tangent_map
+from bhadyn.solve.wall_algebra import _upper_banded, banded_cholesky, is_definite, tangent_map
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -277,11 +277,8 @@ def _shifted_cholesky(
         trial = ab if shift == 0.0 else ab + 0.0
         if shift:
             trial[u] += shift * diag
-        try:
-            if np.all(np.isfinite(trial)):
-                return np.asarray(cholesky_banded(trial, lower=False, check_finite=False))
-        except LinAlgError:
-            pass
+        if (factor := banded_cholesky(trial)) is not None:
+            return factor
         shift = SHIFT_MIN if shift == 0.0 else 10.0 * shift
         if shift > SHIFT_MAX or not shifts:
             raise RigidWallError(message)

@@ -9,7 +9,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.linalg import LinAlgError, cholesky_banded
 
-__all__ = ["is_definite", "tangent_map"]
+__all__ = ["banded_cholesky", "is_definite", "tangent_map"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -25,18 +25,20 @@ def _upper_banded(H: sp.spmatrix, min_width: int = 0) -> tuple[FloatArray, int]:
     return ab, width
 
 
+def banded_cholesky(ab: NDArray[np.float64]) -> NDArray[np.float64] | None:
+    """The banded Cholesky factor of ``ab`` (upper storage), or None where ``ab`` is not
+    finite or not positive definite."""
+    if not np.all(np.isfinite(ab)):
+        return None
+    try:
+        return np.asarray(cholesky_banded(ab, lower=False, check_finite=False))
+    except LinAlgError:
+        return None
+
+
 def is_definite(H: sp.spmatrix) -> bool:
     """Whether the symmetric sparse ``H`` is positive definite (Cholesky without a shift)."""
-    if H.shape[0] == 0:
-        return True
-    ab, _ = _upper_banded(H)
-    if not np.all(np.isfinite(ab)):
-        return False
-    try:
-        cholesky_banded(ab, lower=False, check_finite=False)
-    except LinAlgError:
-        return False
-    return True
+    return H.shape[0] == 0 or banded_cholesky(_upper_banded(H)[0]) is not None
 
 
 def tangent_map(

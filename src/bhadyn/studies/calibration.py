@@ -229,15 +229,21 @@ def calibrate(
                 cache[key(u)] = residuals(sums, tgt, state_weight, state_margin)
         return [cache[key(u)] for u in points]
 
-    def fun(u: NDArray[np.float64]) -> NDArray[np.float64]:
-        r = batch([u])[0]
+    def record(u: NDArray[np.float64], r: NDArray[np.float64], **extra: Any) -> dict[str, Any]:
+        """A point's line of the history or the scan: the parameters (SI), ``extra``, the
+        ranges' mean |relative error| and, with named states, their residual."""
         entry = {
             **{p.path: p.value(float(x)) for p, x in zip(params, u, strict=True)},
+            **extra,
             "mean_abs_relative_error": float(np.mean(np.abs(r[:n_ranges]))),
         }
         if r.size > n_ranges:
             entry["state_residual"] = float(np.sum(r[n_ranges:]))
-        history.append(entry)
+        return entry
+
+    def fun(u: NDArray[np.float64]) -> NDArray[np.float64]:
+        r = batch([u])[0]
+        history.append(record(u, r))
         return r
 
     def jac(u: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -267,18 +273,7 @@ def calibrate(
             results = batch(points)
             costs = [cost(r) for r in results]
             for u, r, c in zip(points, results, costs, strict=True):
-                scan.append(
-                    {
-                        **{p.path: p.value(float(x)) for p, x in zip(params, u, strict=True)},
-                        "cost": c,
-                        "mean_abs_relative_error": float(np.mean(np.abs(r[:n_ranges]))),
-                        **(
-                            {"state_residual": float(np.sum(r[n_ranges:]))}
-                            if r.size > n_ranges
-                            else {}
-                        ),
-                    }
-                )
+                scan.append(record(u, r, cost=c))
             start_u = np.asarray(points[int(np.argmin(costs))], dtype=float)
         sol = least_squares(
             fun,

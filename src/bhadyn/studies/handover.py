@@ -93,7 +93,7 @@ def _write(arrays: list[NDArray[Any]], size: int) -> Path | None:
     try:
         with os.fdopen(fd, "wb") as fh:
             for a in arrays:
-                fh.write(a.tobytes() if not a.flags.c_contiguous else a.data)
+                fh.write(a.data)  # contiguous (ascontiguousarray in pack)
     except OSError:
         path.unlink(missing_ok=True)
         return None

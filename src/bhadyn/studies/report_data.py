@@ -14,11 +14,10 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import tomllib
 import typing
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -150,18 +149,12 @@ def load_run(directory: Path, *, solution: bool = True) -> RunData:
 
 
 def _contact_at(
-    sol: Solution,
-    model: BHAModel,
-    nodes: Sequence[int],
-    mesh_nodes: Sequence[int],
-    mesh: Mesh | None = None,
+    sol: Solution, nodes: Sequence[int], mesh_nodes: Sequence[int], mesh: Mesh
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Wall contact of the stored nodes ``nodes`` (mesh nodes ``mesh_nodes``) over time:
-    normal force (N) and friction torque (N·m), each shape (n_out, len(nodes)). ``mesh``:
-    ``model``'s mesh where the caller has built it (else built here)."""
-    if mesh is None:
-        mesh = build_mesh(model)
-    wb = model.wellbore
+    """Wall contact of the stored nodes ``nodes`` (mesh nodes ``mesh_nodes`` of ``mesh``,
+    the solution's model's) over time: normal force (N) and friction torque (N·m), each
+    shape (n_out, len(nodes))."""
+    wb = sol.model.wellbore
     n_out = sol.t.size
     u = sol.u[:, nodes, :].reshape(-1, sol.u.shape[2])
     v = sol.v[:, nodes, :].reshape(-1, sol.v.shape[2])
@@ -208,7 +201,7 @@ def position_series(sol: Solution) -> list[SeriesData]:
         force = torque = None
         node = _stored_node(sol, float(s))
         if node is not None and sol.v.ndim == 3:
-            _, m = _contact_at(sol, sol.model, [node], [mesh.nearest_node(float(s))], mesh)
+            _, m = _contact_at(sol, [node], [mesh.nearest_node(float(s))], mesh)
             force, torque = np.asarray(sol.contact_force[:, node], dtype=float), m[:, 0]
         out.append(SeriesData(f"{float(s):g} m", t, x, y, force, torque))
     return out
@@ -224,7 +217,7 @@ def string_series(sol: Solution) -> SeriesData | None:
     if not np.allclose(sol.s, mesh.s):
         return None
     nodes = list(range(mesh.n_node))
-    f, m = _contact_at(sol, sol.model, nodes, nodes, mesh)
+    f, m = _contact_at(sol, nodes, nodes, mesh)
     return SeriesData("whole string", sol.t, None, None, f.sum(axis=1), m.sum(axis=1))
 
 
@@ -234,17 +227,8 @@ def verdict_reasons(measures: Mapping[str, Any] | None) -> list[str]:
     held for the state, then for each state tried before it the first that failed."""
     if not measures:
         return []
-    values: dict[str, Any] = {}
-    for f in fields(TrajectoryMetrics):
-        v = measures.get(f.name)
-        if f.name == "whirl_direction":
-            values[f.name] = str(v or "none")
-        elif f.name == "samples":
-            values[f.name] = int(v or 0)
-        else:
-            values[f.name] = math.nan if v is None else float(v)
     try:
-        return list(classify(TrajectoryMetrics(**values)).reasons)
+        return list(classify(TrajectoryMetrics.from_dict(measures)).reasons)
     except (TypeError, ValueError):
         return []
 

@@ -170,21 +170,22 @@ def _results(
         jobs.append((study, sdir, tuple(case_results)))
     if pool is None or len(jobs) < 2:
         return [finish_study(*job, figures=figures) for job in jobs]
-    futures: list[Any] = []
-    for job in jobs:
+    def submitted(job: tuple[Study, Path, tuple[CaseResult, ...]]) -> Any:
         try:
-            futures.append(pool.submit(finish_study, *job, figures=figures))
+            return pool.submit(finish_study, *job, figures=figures)
         except Exception:  # noqa: BLE001 - a pool broken by a dead case worker
-            futures.append(None)
-    results = []
-    for job, fut in zip(jobs, futures, strict=True):
+            return None
+
+    def collected(job: tuple[Study, Path, tuple[CaseResult, ...]], fut: Any) -> StudyResult:
         try:
-            if fut is None:
-                raise RuntimeError("not submitted")
-            results.append(fut.result())
+            if fut is not None:
+                return fut.result()  # type: ignore[no-any-return]
         except Exception:  # noqa: BLE001 - a worker that died or failed: finish it here
-            results.append(finish_study(*job, figures=figures))
-    return results
+            pass
+        return finish_study(*job, figures=figures)
+
+    futures = [submitted(job) for job in jobs]  # all submitted first: they run side by side
+    return [collected(job, fut) for job, fut in zip(jobs, futures, strict=True)]
 
 
 def run_groups(

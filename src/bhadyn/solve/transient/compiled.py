@@ -36,8 +36,6 @@ class CompiledStepper(Stepper):
     """Solves the steps of a scheme on a system in compiled code (SI, as NewtonStepper); the
     kernel estimates each step's local error too."""
 
-    estimates_error = True
-
     def __init__(
         self,
         scheme: GeneralizedAlpha,

@@ -8,7 +8,7 @@ what follows.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -60,11 +60,8 @@ class Stepper:
     """What every stepper shares, the engine's contract ``attempt(state, h) -> Attempt``:
     an error of the numerics (:data:`STEP_ERRORS`) comes back as ``Attempt.error``, and under
     error control the attempt carries its local error estimate. A stepper implements
-    :meth:`_iterate` (predictor, Newton iterations, corrector)."""
-
-    #: Whether :meth:`_iterate` puts the local error estimate into its attempt itself (else
-    #: :meth:`attempt` adds ``scheme.error_norm`` under error control).
-    estimates_error = False
+    :meth:`_iterate` (predictor, Newton iterations, corrector; the estimate of a converged
+    step when ``controlled``)."""
 
     def __init__(
         self,
@@ -93,9 +90,6 @@ class Stepper:
         except STEP_ERRORS as exc:
             why = f"the step from t = {state.t:.6g} s failed: {exc!r}"
             return Attempt(h, state.q, False, None, 0, 0, error=why)
-        if self.controlled and attempt.state is not None and not self.estimates_error:
-            err = self.scheme.error_norm(state, attempt.state, h, self.scale)
-            return replace(attempt, error_norm=err)
         return attempt
 
     def _iterate(self, state: State, h: float) -> Attempt:
@@ -146,4 +140,7 @@ class NewtonStepper(Stepper):
         if converged and not np.all(np.isfinite(qn)):
             converged = False
         end = scheme.correct(dyn, state, qn, h, res) if converged else None
-        return Attempt(h, qn, converged, res, iterations, factorisations, state=end)
+        err = scheme.error_norm(state, end, h, self.scale) if end and self.controlled else 0.0
+        return Attempt(
+            h, qn, converged, res, iterations, factorisations, state=end, error_norm=err
+        )
