@@ -87,7 +87,8 @@ def axial_force(model: BHAModel, mesh: Mesh) -> FloatArray:
     if mesh.lumped_weight.size:  # lumped weights at the nodes below each midpoint
         cos_i = math.cos(model.wellbore.inclination)
         below = below + cos_i * np.cumsum(mesh.lumped_weight)[:-1]
-    return -model.operation.wob + below + w_axial * le / 2.0
+    force: FloatArray = -model.operation.wob + below + w_axial * le / 2.0
+    return force
 
 
 def constrained_dofs(model: BHAModel, mesh: Mesh, *, modal: bool = False) -> IntArray:

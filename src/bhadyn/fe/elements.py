@@ -168,7 +168,7 @@ def _both_planes(plane: FloatArray) -> FloatArray:
     return out
 
 
-def _bar(values: FloatArray, idx: FloatArray, mass: bool) -> FloatArray:
+def _bar(values: FloatArray, idx: NDArray[np.intp], mass: bool) -> FloatArray:
     """Linear two-node bar: k [[1,-1],[-1,1]] or m/6 [[2,1],[1,2]] into (n_elem, 12, 12)."""
     base = np.array([[2.0, 1.0], [1.0, 2.0]]) / 6.0 if mass else np.array([[1, -1], [-1, 1.0]])
     out = np.zeros((values.shape[0], 12, 12))

@@ -114,7 +114,8 @@ class Mesh:
 
     def dof(self, node: int | IntArray, local: int) -> int | IntArray:
         """Global DOF index of a local DOF at a node."""
-        return DOF_PER_NODE * np.asarray(node) + local
+        index: int | IntArray = DOF_PER_NODE * np.asarray(node) + local
+        return index
 
 
 def nearest_node(s_nodes: FloatArray, s: float) -> int:

@@ -60,7 +60,8 @@ ORBIT_HOVER = "t = %{customdata:.4f} s<br>x = %{x:.4f} mm<br>y = %{y:.4f} mm<ext
 
 
 def _mm(values: ArrayLike) -> NDArray[np.float64]:
-    return np.asarray(values, dtype=float) * 1e3
+    millimetres: NDArray[np.float64] = np.asarray(values, dtype=float) * 1e3
+    return millimetres
 
 
 def wall_trace(c_mm: float) -> dict[str, Any]:

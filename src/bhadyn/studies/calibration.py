@@ -272,8 +272,8 @@ def calibrate(
             points = [start_u, *qmc.LatinHypercube(d=len(params), seed=seed).random(starts)]
             results = batch(points)
             costs = [cost(r) for r in results]
-            for u, r, c in zip(points, results, costs, strict=True):
-                scan.append(record(u, r, cost=c))
+            for point, res, point_cost in zip(points, results, costs, strict=True):
+                scan.append(record(point, res, cost=point_cost))
             start_u = np.asarray(points[int(np.argmin(costs))], dtype=float)
         sol = least_squares(
             fun,
