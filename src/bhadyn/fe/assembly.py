@@ -12,6 +12,7 @@ element carries the buoyed weight below it along the hole, ``N(s) = −WOB + ∫
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,14 +47,42 @@ IntArray = NDArray[np.int64]
 __all__ = ["System", "build_system", "scatter", "axial_force", "constrained_dofs", "to_banded"]
 
 
+#: Environment variable of the round-off perturbation (tests and CI's second pass only): set
+#: to ``1``, the assembly takes the elements in reverse order and nudges each element's
+#: matrices and load vectors by four units in the last place (2⁻⁵⁰ relative, alternately up
+#: and down), which is what another processor's BLAS kernels or another summation order do to
+#: a result. Every result then moves in its last digits and no outcome may change with it
+#: (``scripts/roundoff_perturbation.py`` prints by how much).
+ROUNDOFF_PERTURBATION_ENV = "BHADYN_PERTURB_ROUNDOFF"
+
+#: The relative size of that nudge: 4 ulp of 1.0.
+ROUNDOFF_NUDGE = 4.0 * float(np.finfo(float).eps)
+
+
+def roundoff_perturbed() -> bool:
+    """Whether the round-off perturbation of the assembly is on (``BHADYN_PERTURB_ROUNDOFF=1``)."""
+    return os.environ.get(ROUNDOFF_PERTURBATION_ENV, "") == "1"
+
+
 def _element_dofs(n_elem: int) -> IntArray:
     """Global DOFs of each element, shape (n_elem, 12)."""
     return DOF_PER_NODE * np.arange(n_elem)[:, None] + np.arange(12)[None, :]
 
 
+def _in_assembly_order(elem: FloatArray) -> tuple[FloatArray, IntArray]:
+    """The element arrays (n_elem, ...) and their DOFs (n_elem, 12) in the order they are summed:
+    bit to top, or, under the round-off perturbation, top to bit and nudged."""
+    dofs = _element_dofs(elem.shape[0])
+    if not roundoff_perturbed():
+        return elem, dofs
+    sign = np.where(np.arange(elem.shape[0]) % 2 == 0, 1.0, -1.0)
+    nudged = elem * (1.0 + ROUNDOFF_NUDGE * sign).reshape((-1,) + (1,) * (elem.ndim - 1))
+    return nudged[::-1], dofs[::-1]
+
+
 def scatter(elem: FloatArray, n_dof: int) -> sp.csr_matrix:
     """Assemble element matrices (n_elem, 12, 12) into a sparse (n_dof, n_dof) matrix."""
-    dofs = _element_dofs(elem.shape[0])
+    elem, dofs = _in_assembly_order(elem)
     rows = np.broadcast_to(dofs[:, :, None], elem.shape).ravel()
     cols = np.broadcast_to(dofs[:, None, :], elem.shape).ravel()
     return sp.coo_matrix((elem.ravel(), (rows, cols)), shape=(n_dof, n_dof)).tocsr()
@@ -61,8 +90,9 @@ def scatter(elem: FloatArray, n_dof: int) -> sp.csr_matrix:
 
 def scatter_vector(elem: FloatArray, n_dof: int) -> FloatArray:
     """Assemble element vectors (n_elem, 12) into a global vector (n_dof,)."""
+    elem, dofs = _in_assembly_order(elem)
     out = np.zeros(n_dof)
-    np.add.at(out, _element_dofs(elem.shape[0]).ravel(), elem.ravel())
+    np.add.at(out, dofs.ravel(), elem.ravel())
     return out
 
 

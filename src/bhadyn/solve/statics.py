@@ -45,6 +45,7 @@ from numpy.typing import NDArray
 from bhadyn.fe import System, build_system
 from bhadyn.model import DOF_PER_NODE, TX, TY, UX, UY, BHAModel
 from bhadyn.physics import bow_force, wall_contact
+from bhadyn.solve.mechanism import MECHANISM_RTOL, is_mechanism
 from bhadyn.solve.static_wall import RigidWallError, RigidWallState, solve_rigid_wall
 from bhadyn.solve.wall_algebra import is_definite
 
@@ -217,6 +218,15 @@ def solve_static(
     kind = mdl.numerics.static_wall if wall_model is None else wall_model
     f_full = system.f_static + bow_force(system, 0.0)  # the bow at its phase at t = 0
     if not (system.wall and np.any(system.contact.active)):
+        if is_mechanism(system):  # no wall holds it: refuse before Newton, on any processor
+            raise SolverError(
+                f"static solve: the supports (boundary.top = {mdl.boundary.top!r}, "
+                f"boundary.bit = {mdl.boundary.bit!r}, boundary.bit_axial = "
+                f"{mdl.boundary.bit_axial!r}) leave the string free to move as a rigid body "
+                "(a mechanism: its stiffness, geometric stiffness of the axial force included, "
+                f"holds a rigid motion to less than {MECHANISM_RTOL:g} of its elastic scale), "
+                "and no wall holds it; clamp the top or hold the bit"
+            )
         q = np.zeros(system.n_dof) if q0 is None else np.array(q0, dtype=float)
         q, iterations = _penalty_newton(system, f_full, q)
         return _static_result(system, q, iterations, "none")

@@ -1,0 +1,123 @@
+"""The rank test that finds a mechanism before Newton runs (bhadyn.solve.mechanism).
+
+A string pinned at the top with a free bit in a horizontal hole has two rigid pendulum motions
+that nothing holds without the wall; in a vertical hole its tension holds them (geometric
+stiffness), and in compression it buckles. The verdict is a stated tolerance on a quantity
+round-off moves only in its last digits, so it is the same with the assembly's round-off
+perturbation (elements in reverse order, nudged by 4 ulp), on any processor.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from bhadyn.fe import build_system
+from bhadyn.fe.assembly import ROUNDOFF_PERTURBATION_ENV
+from bhadyn.model import load_model
+from bhadyn.solve import SolverError, solve_static
+from bhadyn.solve.mechanism import (
+    MECHANISM_RTOL,
+    free_rigid_modes,
+    is_mechanism,
+    mechanism_stiffness,
+    rigid_body_modes,
+)
+from conftest import LAB_WEIGHT_PER_LENGTH
+
+PINNED_FREE = {"boundary.top": "pinned", "boundary.bit": "free"}
+
+
+def test_rigid_body_modes_are_the_null_space_of_the_elastic_stiffness() -> None:
+    system = build_system(load_model("lab-rig"), wall=False)
+    R = rigid_body_modes(system.mesh.s)
+    K = system.K_elastic
+    # exact zero in exact arithmetic: round-off of the 1e5 N/m diagonal leaves ~1e-17 of it
+    assert np.max(np.abs(K @ R)) < 1e-12 * np.max(np.abs(K.diagonal()))
+    # and the six are independent: a wrong sign in a rotation column would still be caught
+    # above (θy must go with +s in ux, θx with −s in uy)
+    assert np.linalg.matrix_rank(R) == 6
+    bent = R.copy()
+    bent[1::6, 3] *= -1.0  # θx with +s in uy: not rigid
+    assert np.max(np.abs(K @ bent)) > 1e-3 * np.max(np.abs(K.diagonal()))
+
+
+@pytest.mark.parametrize(
+    ("top", "bit", "count"),
+    [("pinned", "free", 2), ("clamped", "free", 0), ("pinned", "pinned", 0)],
+)
+def test_supports_leave_the_expected_rigid_motions(top: str, bit: str, count: int) -> None:
+    model = load_model("lab-rig", {"boundary.top": top, "boundary.bit": bit})
+    assert free_rigid_modes(build_system(model, wall=False)).shape[1] == count
+
+
+@pytest.mark.parametrize("axial", ["free", "fixed"])
+@pytest.mark.parametrize("perturbed", [False, True])
+def test_horizontal_pinned_free_is_a_mechanism_on_any_processor(
+    axial: str, perturbed: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    if perturbed:
+        monkeypatch.setenv(ROUNDOFF_PERTURBATION_ENV, "1")
+    model = load_model("lab-rig", {**PINNED_FREE, "boundary.bit_axial": axial})
+    system = build_system(model, wall=False)
+    rel = mechanism_stiffness(system)
+    # nothing holds the pendulum in a horizontal hole: round-off level, far below the tolerance
+    assert rel.size == 2 and np.all(np.abs(rel) < 1e-3 * MECHANISM_RTOL)
+    with pytest.raises(SolverError, match=r"boundary\.top = 'pinned', boundary\.bit = 'free'"):
+        solve_static(model, wall=False)
+
+
+def test_hanging_string_is_held_by_its_tension() -> None:
+    """Vertical hole, pinned top, free bit: the pendulum is held by the tension of its weight.
+
+    Its stiffness Q^T K_g Q equals ∫ N(s) θ'² ds for the rotation about the top; for a unit
+    rotation (slope 1) and the hanging tension N(s) = w s, that is w L² / 2.
+    """
+    model = load_model("lab-rig", {**PINNED_FREE, "wellbore.inclination": 0.0})
+    system = build_system(model, wall=False)
+    assert not is_mechanism(system)
+    Q = free_rigid_modes(system)
+    R = rigid_body_modes(system.mesh.s)
+    # the unit rotation about the top about y: θy = 1, ux = s − L
+    L = float(system.mesh.s[-1])
+    rot = R[:, 4] - L * R[:, 0]
+    qf = rot[system.free]
+    assert_allclose(np.linalg.norm(Q @ (Q.T @ qf) - qf), 0.0, atol=1e-9 * np.linalg.norm(qf))
+    w = float(np.mean(system.mesh.buoyed_weight))
+    assert_allclose(w, LAB_WEIGHT_PER_LENGTH, rtol=1e-3)
+    # the geometric stiffness of the consistent beam element carries 6/5 N/le on the slope:
+    # the rigid rotation's energy is exactly ∫ N ds for the unit slope (rel. 1e-9: assembly)
+    assert_allclose(float(qf @ (system.reduce(system.K) @ qf)), w * L**2 / 2, rtol=1e-6)
+    res = solve_static(model, wall=False)  # stands, straight down: nothing pushes it aside
+    assert np.max(np.abs(res.x)) < 1e-12 and np.max(np.abs(res.y)) < 1e-12
+
+
+def test_compressed_pendulum_is_reported_as_buckled_not_as_a_mechanism() -> None:
+    wob = 2.0 * LAB_WEIGHT_PER_LENGTH * 2.0  # twice the string's weight: in compression
+    model = load_model(
+        "lab-rig", {**PINNED_FREE, "wellbore.inclination": 0.0, "operation.wob": wob}
+    )
+    system = build_system(model, wall=False)
+    rel = mechanism_stiffness(system)
+    assert np.all(rel < -MECHANISM_RTOL)  # negative beyond the tolerance: unstable, not free
+    assert not is_mechanism(system)
+    # with no lateral load it stands straight, an equilibrium that is not a minimum
+    res = solve_static(model, wall=False)
+    assert not res.stable
+    assert np.max(np.abs(res.x)) < 1e-12 and np.max(np.abs(res.y)) < 1e-12
+
+
+def test_perturbation_moves_the_stiffness_in_its_last_digits_only(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    K0 = build_system(load_model("lab-rig"), wall=False).K.toarray()
+    monkeypatch.setenv(ROUNDOFF_PERTURBATION_ENV, "1")
+    K1 = build_system(load_model("lab-rig"), wall=False).K.toarray()
+    changed = K0 != K1
+    assert np.mean(changed[K0 != 0]) > 0.5  # most entries move ...
+    # ... by a few units in the last place (4 ulp nudge, plus the summation order)
+    assert np.max(np.abs(K1 - K0)) <= 1e-14 * np.max(np.abs(K0))
+    assert math.isfinite(float(np.sum(K1)))
