@@ -97,3 +97,33 @@ def uniform_model(
 def make_uniform() -> Callable[..., BHAModel]:
     """The :func:`uniform_model` builder, as a fixture."""
     return uniform_model
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption(
+        "--perturb-roundoff",
+        action="store_true",
+        help="assemble the elements in reverse order and nudge them by 4 ulp "
+        "(BHADYN_PERTURB_ROUNDOFF=1, inherited by the commands the tests start): every result "
+        "moves in its last digits, and no outcome may change (CI's second pass)",
+    )
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    if config.getoption("--perturb-roundoff"):
+        import os
+
+        from bhadyn.fe.assembly import ROUNDOFF_PERTURBATION_ENV
+
+        os.environ[ROUNDOFF_PERTURBATION_ENV] = "1"
+
+
+def pytest_report_header(config: pytest.Config) -> str | None:
+    import os
+
+    from bhadyn.fe.assembly import roundoff_perturbed
+
+    if roundoff_perturbed():
+        threads = os.environ.get("OPENBLAS_NUM_THREADS", "default")
+        return f"bhadyn: round-off perturbation on (OPENBLAS_NUM_THREADS={threads})"
+    return None

@@ -61,6 +61,8 @@ def test_horizontal_pinned_free_is_a_mechanism_on_any_processor(
 ) -> None:
     if perturbed:
         monkeypatch.setenv(ROUNDOFF_PERTURBATION_ENV, "1")
+    else:
+        monkeypatch.delenv(ROUNDOFF_PERTURBATION_ENV, raising=False)
     model = load_model("lab-rig", {**PINNED_FREE, "boundary.bit_axial": axial})
     system = build_system(model, wall=False)
     rel = mechanism_stiffness(system)
@@ -113,6 +115,7 @@ def test_compressed_pendulum_is_reported_as_buckled_not_as_a_mechanism() -> None
 def test_perturbation_moves_the_stiffness_in_its_last_digits_only(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
+    monkeypatch.delenv(ROUNDOFF_PERTURBATION_ENV, raising=False)  # CI's second pass sets it
     K0 = build_system(load_model("lab-rig"), wall=False).K.toarray()
     monkeypatch.setenv(ROUNDOFF_PERTURBATION_ENV, "1")
     K1 = build_system(load_model("lab-rig"), wall=False).K.toarray()
