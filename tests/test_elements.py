@@ -264,3 +264,73 @@ def test_static_load_vector_is_the_buoyed_weight_and_wob():
     assert_allclose(f[2::6].sum(), -W * math.cos(inc) + 0.7, rtol=1e-12)
     # The WOB sits on the bit node, with half of the first element's axial weight.
     assert_allclose(f[2], 0.7 - W / 8 / 2 * math.cos(inc), rtol=1e-12)
+
+
+# ----- the geometric stiffness, directly: a 3 % change of it must fail each of these --------
+
+
+def test_geometric_stiffness_is_the_closed_form_per_newton():
+    """Per newton of tension, the Hermite element's geometric stiffness in each bending plane is
+    (1/30 L) [[36, 3L, −36, 3L], [3L, 4L², −3L, −L²], [−36, −3L, 36, −3L], [3L, −L², −3L, 4L²]]
+    on (u1, θ1, u2, θ2) (Przemieniecki); the y–z plane carries θx = −∂uy/∂z, hence the signs.
+    Exact entries: rtol 1e-12, where a 3 % scale of the matrix misses by 3e-2."""
+    Kg = _matrices().geometric[0]
+    Le = L_E
+    plane = np.array(
+        [
+            [36, 3 * Le, -36, 3 * Le],
+            [3 * Le, 4 * Le**2, -3 * Le, -(Le**2)],
+            [-36, -3 * Le, 36, -3 * Le],
+            [3 * Le, -(Le**2), -3 * Le, 4 * Le**2],
+        ]
+    ) / (30 * Le)
+    xz, yz, sign = [0, 4, 6, 10], [1, 3, 7, 9], np.array([1.0, -1.0, 1.0, -1.0])
+    assert_allclose(Kg[np.ix_(xz, xz)], plane, rtol=1e-12, atol=1e-14)
+    assert_allclose(Kg[np.ix_(yz, yz)], plane * np.outer(sign, sign), rtol=1e-12, atol=1e-14)
+    rest = np.ones((12, 12), dtype=bool)
+    rest[np.ix_(xz, xz)] = rest[np.ix_(yz, yz)] = False
+    assert np.all(Kg[rest] == 0.0)  # no axial or torsional part, no coupling of the planes
+
+
+def test_system_geometric_stiffness_is_each_elements_axial_force_times_the_unit_one():
+    from bhadyn.fe import unit_geometric_stiffness
+
+    model = uniform_model(
+        elements=12, inclination=math.radians(40), overrides={"operation.wob": 0.3}
+    )
+    system = build_system(model, wall=False)
+    mesh = build_mesh(model)
+    N = axial_force(model, mesh)
+    assert np.ptp(N) > 0.1 * np.max(np.abs(N))  # weight and WOB: a force that varies
+    unit = _matrices(length=float(mesh.length[0])).geometric[0]
+    expected = scatter(N[:, None, None] * unit[None], mesh.n_dof).toarray()
+    assert_allclose(system.K_geometric.toarray(), expected, rtol=1e-12, atol=1e-15)
+    assert_allclose(unit_geometric_stiffness(model, mesh).toarray(),
+                    scatter(np.broadcast_to(unit, (12, 12, 12)), mesh.n_dof).toarray(),
+                    rtol=1e-12, atol=1e-15)
+    # and K is elastic plus geometric
+    assert_allclose((system.K - system.K_elastic - system.K_geometric).toarray(), 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("ratio", [0.3, 0.6])
+def test_beam_column_sag_under_compression(ratio):
+    """A pinned–pinned rod in a horizontal hole under its weight q and an axial compression P
+    (the WOB; no axial weight component at 90°): the mid-span sag of the beam-column is
+    δ = (5 q L⁴ / 384 EI) · 12 (2 sec u − 2 − u²) / (5 u⁴), u = (L/2) √(P/EI) (Timoshenko &
+    Gere, Theory of Elastic Stability, §1.11). At P = 0.6 P_E a geometric stiffness 3 % off
+    moves the sag by 4.5 %: rtol 2e-3 (40 Hermite elements: ~1e-5)."""
+    from bhadyn.solve import solve_static
+    from conftest import LAB_EI, LAB_WEIGHT_PER_LENGTH
+
+    L = 2.0
+    p_euler = math.pi**2 * LAB_EI / L**2
+    P = ratio * p_euler
+    model = uniform_model(elements=40, overrides={"operation.wob": P})
+    res = solve_static(model, wall=False)
+    mid = int(np.argmin(np.abs(res.s - L / 2)))
+    u = 0.5 * L * math.sqrt(P / LAB_EI)
+    q = LAB_WEIGHT_PER_LENGTH
+    sag = 5 * q * L**4 / (384 * LAB_EI) * 12 * (2 / math.cos(u) - 2 - u**2) / (5 * u**4)
+    assert_allclose(-res.y[mid], sag, rtol=2e-3)
+    # without the geometric stiffness it would be the plain beam's, 1/(1 − ratio) smaller
+    assert sag > 1.4 * 5 * q * L**4 / (384 * LAB_EI)

@@ -50,6 +50,7 @@ from scipy.optimize import brentq
 
 from bhadyn.fe import build_system
 from bhadyn.model import DOF_PER_NODE, TX, TY, TZ, UX, UY, ModelError
+from bhadyn.physics import bow_force
 from bhadyn.solve import Drive, simulate, solve_modes, solve_static, whirl_stability
 from bhadyn.solve.transient.dynamics import Dynamics
 from conftest import (
@@ -757,3 +758,27 @@ def test_load_tangents_match_finite_differences() -> None:
                 atol=1e-6 * scale,
                 err_msg=f"d f / d {name}[{k}]",
             )
+
+
+@pytest.mark.parametrize("psi", [0.0, 0.7, -2.4])
+def test_transient_bow_load_is_the_static_one_turned_by_the_section(psi: float) -> None:
+    """The bow's load in the time loop (the NumPy reference; the compiled kernel is held to it
+    in tests/test_compiled.py) is exactly the static bow load turned by the sections' angle
+    ψ: a bow load 3 % off in the transient path fails here (rtol 1e-12), whatever the
+    golden master says."""
+    model = uniform_model(
+        elements=20, overrides={**_bow(amplitude=1e-3, phase=0.4), **WEIGHTLESS}
+    )
+    system = build_system(model, wall=False)
+    dyn = Dynamics(system)
+    omega = 5.0  # rad/s, no ramp: the drive angle at t is −omega t (clockwise)
+    drive = Drive(omega, 0.0)
+    t = (4 * math.pi - psi) / omega  # two turns on: the angle is ψ − 4π
+    assert_allclose(drive.angle(t), psi - 4 * math.pi, atol=1e-14)
+    n_free = system.free.size
+    zero = np.zeros(n_free)
+    f, *_ = dyn.forces(zero, zero, None, t, drive, tangent=False)
+    bow = f - dyn.f_static + dyn.m_rot * drive.accel(t)
+    expected = bow_force(system, psi)[system.free]
+    assert np.max(np.abs(expected)) > 0
+    assert_allclose(bow, expected, rtol=1e-12, atol=1e-12 * np.max(np.abs(expected)))

@@ -279,6 +279,45 @@ def test_transient_is_discarded():
     assert_allclose(full.x_range_mm, 1.6 * C * 1e3, rtol=1e-3)
 
 
+
+# The ranges are the extremes of every sample in the window, the first and the last included:
+# signals whose extremes sit exactly on those samples catch a window that loses either end
+# (dropping the first sample, or the last 5 %, once passed the whole suite).
+_T_EXACT = np.arange(400) * 0.0078125  # 2⁻⁷ s steps: t − t[0] and the transient are exact
+
+
+@pytest.mark.parametrize("transient", [0.0, 0.5, 1.0])
+def test_range_of_a_ramp_spans_the_first_and_last_samples_of_the_window(transient):
+    t = _T_EXACT
+    x = 1e-4 * t  # rises from the window's first sample to its last
+    y = -2e-4 * t  # falls
+    m = trajectory_metrics(t, x, y, clearance=C, rpm=RPM, transient=transient)
+    first = int(np.argmax(t - t[0] >= transient))  # the sample at exactly the transient is kept
+    assert t[first] - t[0] == transient
+    assert m.samples == t.size - first
+    assert m.x_range_mm == (x[-1] - x[first]) * 1e3
+    assert m.y_range_mm == (y[first] - y[-1]) * 1e3
+
+
+@pytest.mark.parametrize("where", ["first", "last"])
+def test_a_single_spike_on_an_end_sample_is_the_range(where):
+    t = _T_EXACT
+    transient = 0.5
+    first = int(np.argmax(t - t[0] >= transient))
+    x = np.zeros_like(t)
+    y = np.full_like(t, -0.5 * C)
+    x[first if where == "first" else -1] = 0.3 * C
+    y[first if where == "first" else -1] = -0.9 * C
+    m = trajectory_metrics(t, x, y, clearance=C, rpm=RPM, transient=transient)
+    assert m.x_range_mm == 0.3 * C * 1e3
+    assert m.y_range_mm == 0.4 * C * 1e3
+    # a spike in the discarded transient is not in the range
+    x[first - 1] = 0.9 * C
+    assert trajectory_metrics(t, x, y, clearance=C, rpm=RPM, transient=transient).x_range_mm == (
+        0.3 * C * 1e3
+    )
+
+
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
