@@ -8,8 +8,12 @@ from
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Callable, Mapping
+import os
+import subprocess
+from collections.abc import Callable, Iterator, Mapping
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -127,3 +131,114 @@ def pytest_report_header(config: pytest.Config) -> str | None:
         threads = os.environ.get("OPENBLAS_NUM_THREADS", "default")
         return f"bhadyn: round-off perturbation on (OPENBLAS_NUM_THREADS={threads})"
     return None
+
+
+# ----- a real Dask cluster on loopback ------------------------------------------------------
+
+#: Seconds the cluster's processes get to start (a worker imports Dask; the machine may be
+#: busy) and to end once asked.
+DASK_START_TIMEOUT = 90.0
+DASK_STOP_TIMEOUT = 10.0
+
+
+@dataclasses.dataclass
+class DaskProcesses:
+    """A ``dask scheduler`` and its ``dask worker`` processes on 127.0.0.1.
+
+    ``address`` is the scheduler's ``tcp://127.0.0.1:PORT``; ``workers`` maps each worker's
+    name (``w0``, ``w1``, ...) to its process (started with ``--no-nanny``, so that the
+    process is the worker itself: killing it loses the worker); ``log`` holds their output.
+    """
+
+    address: str
+    scheduler: subprocess.Popen[bytes]
+    workers: dict[str, subprocess.Popen[bytes]]
+    log: Path
+
+    def stop(self) -> None:
+        """End every process (SIGTERM, then SIGKILL after :data:`DASK_STOP_TIMEOUT` s)."""
+        procs = [*self.workers.values(), self.scheduler]
+        for proc in procs:
+            if proc.poll() is None:
+                proc.terminate()
+        for proc in procs:
+            try:
+                proc.wait(timeout=DASK_STOP_TIMEOUT)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=DASK_STOP_TIMEOUT)
+
+
+def start_dask_processes(directory: Path, n_workers: int = 2) -> DaskProcesses:
+    """Start ``dask scheduler`` on a free loopback port (``--port 0``, the address read
+    back from its scheduler file) and ``n_workers`` ``dask worker`` processes of one thread,
+    without dashboards, in ``directory``; return once every worker has joined.
+
+    Loopback only, and bounded: the workers end by themselves within 60 s of losing the
+    scheduler (``--death-timeout``), the scheduler after 600 s without work
+    (``--idle-timeout``), should the test process die before its finalizer runs.
+    """
+    import json
+    import sys
+    import time
+
+    distributed = pytest.importorskip("dask.distributed")
+    dask_cli = Path(sys.executable).with_name("dask")
+    cli = [str(dask_cli)] if dask_cli.is_file() else [sys.executable, "-m", "dask"]
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
+    directory.mkdir(parents=True, exist_ok=True)
+    log = directory / "dask.log"
+    sink = log.open("ab")
+    sched_file = directory / "scheduler.json"
+    common = {"cwd": directory, "env": env, "stdout": sink, "stderr": subprocess.STDOUT}
+    scheduler = subprocess.Popen(
+        [*cli, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+         "--scheduler-file", str(sched_file), "--idle-timeout", "600"],
+        **common,  # type: ignore[call-overload]
+    )
+    procs = DaskProcesses("", scheduler, {}, log)
+    try:
+        end = time.monotonic() + DASK_START_TIMEOUT
+        while not sched_file.is_file() or not sched_file.read_text().strip():
+            if scheduler.poll() is not None or time.monotonic() > end:
+                raise RuntimeError(f"dask scheduler did not start: {log.read_text()[-2000:]}")
+            time.sleep(0.1)
+        procs.address = json.loads(sched_file.read_text())["address"]
+        assert procs.address.startswith("tcp://127.0.0.1:"), procs.address
+        for i in range(n_workers):
+            procs.workers[f"w{i}"] = subprocess.Popen(
+                [*cli, "worker", procs.address, "--name", f"w{i}", "--nthreads", "1",
+                 "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
+                 "--local-directory", str(directory / f"w{i}"), "--death-timeout", "60"],
+                **common,  # type: ignore[call-overload]
+            )
+        with distributed.Client(procs.address, timeout=DASK_START_TIMEOUT) as client:
+            client.wait_for_workers(n_workers, timeout=DASK_START_TIMEOUT)
+    except BaseException:
+        procs.stop()
+        raise
+    finally:
+        sink.close()
+    return procs
+
+
+@pytest.fixture
+def dask_processes(tmp_path_factory: pytest.TempPathFactory) -> Iterator[DaskProcesses]:
+    """A real Dask cluster of two one-thread workers on loopback, for one test (which may
+    kill its workers); every process is stopped at the end."""
+    procs = start_dask_processes(tmp_path_factory.mktemp("dask"))
+    try:
+        yield procs
+    finally:
+        procs.stop()
+
+
+@pytest.fixture(scope="module")
+def dask_processes_shared(tmp_path_factory: pytest.TempPathFactory) -> Iterator[DaskProcesses]:
+    """The cluster of :func:`dask_processes`, shared by the tests of a module (none may
+    kill its workers)."""
+    procs = start_dask_processes(tmp_path_factory.mktemp("dask"))
+    try:
+        yield procs
+    finally:
+        procs.stop()

@@ -23,6 +23,7 @@ import threading
 import time
 import tomllib
 import traceback
+import uuid
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -232,31 +233,33 @@ def execute_dask(
 ) -> None:
     """Run the tasks on the Dask cluster of ``client``; with ``shared_filesystem`` the workers
     write into the case folders (resolved to absolute paths), else they send the files back
-    and they are written here."""
+    and they are written here.
+
+    Each task's key names its case (``bhadyn-<case folder>-<unique hex>``, as the dashboard
+    shows it). A result is released on the cluster as soon as it is here: held there, the
+    files of every case would stay in the workers' memory to the end, and a worker lost
+    later would make the scheduler compute its finished cases again. A case that a lost
+    worker was computing is run again elsewhere by the scheduler."""
     as_completed = _distributed().as_completed
-    if shared_filesystem:
-        futures = [
-            client.submit(
-                run_case_in_dir, t.model_toml, str(t.directory.resolve()), t.light, pure=False
-            )
-            for t in tasks
-        ]
-    else:
-        futures = [
-            client.submit(run_case_returning_files, t.model_toml, t.light, pure=False)
-            for t in tasks
-        ]
-    by_future = dict(zip(futures, tasks, strict=True))
+    by_future: dict[Any, Task] = {}
+    for t in tasks:
+        key = f"bhadyn-{t.directory.name}-{uuid.uuid4().hex}"
+        if shared_filesystem:
+            args: tuple[Any, ...] = (run_case_in_dir, t.model_toml, str(t.directory.resolve()))
+        else:
+            args = (run_case_returning_files, t.model_toml)
+        by_future[client.submit(*args, t.light, key=key)] = t
     try:
-        for fut in as_completed(futures):
-            task = by_future[fut]
+        for fut in as_completed(list(by_future)):
+            task = by_future.pop(fut)
             try:
                 outcome = fut.result()
-            except Exception as exc:  # noqa: BLE001 - a lost worker fails its case only
+            except Exception as exc:  # noqa: BLE001 - a case Dask gave up on fails alone
                 outcome = {"error": error_text(exc)}
+            fut.release()  # here now: the cluster need not keep it (see above)
             for name, blob in outcome.pop("files", {}).items():
                 write_bytes(task.directory / name, blob)
             done(task, outcome)
     except BaseException:
-        client.cancel(futures)
+        client.cancel(list(by_future))
         raise
