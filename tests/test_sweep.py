@@ -12,6 +12,7 @@ import csv
 import hashlib
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -29,6 +30,7 @@ from bhadyn.studies import (
     SHORT_OVERRIDES,
     Study,
     StudyError,
+    StudyFailedError,
     load_study,
     model_digest,
     plan_cases,
@@ -427,6 +429,63 @@ def test_a_failing_case_is_a_value_and_is_retried(
     count = Counter(monkeypatch)
     res = run_study(GRID, tmp_path, workers=1)
     assert count.calls == ["rpm-300"] and not res.failed
+
+
+def test_a_study_whose_every_case_failed_raises(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Every case failing is not a result a script may take for one: run_study raises
+    (after writing the folders) and the command exits 1."""
+
+    def failing(model: Any, out_dir: Any, **kw: Any) -> dict[str, Any]:
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(executors, "run_job", failing)
+    with pytest.raises(StudyFailedError, match="every case failed") as info:
+        run_study(GRID, tmp_path / "api", workers=1)
+    (res,) = info.value.results
+    assert [c.how for c in res.cases] == ["error", "error"]
+    assert [r["status"] for r in _csv(tmp_path / "api")] == ["ERROR"] * 4
+    cli = CliRunner().invoke(
+        app, ["study", "rpm", "--short", "--workers", "1", "--out", str(tmp_path / "cli")]
+    )
+    assert cli.exit_code == 1, cli.output
+    assert "every case failed" in " ".join(cli.output.split())
+
+
+#: A script that runs a study in a pool of two processes, with or without the guard of the
+#: main module (the pool's spawned workers import the script).
+SCRIPT = """\
+from bhadyn.studies import Study, run_study
+
+GRID = Study(name="grid", set={set!r}, axes=(("operation.rpm", (100, 300)),))
+{body}
+"""
+
+
+@pytest.mark.parametrize("guarded", [False, True], ids=["unguarded", "guarded"])
+def test_a_script_without_the_main_guard_fails_loudly(tmp_path: Path, guarded: bool) -> None:
+    """Without ``if __name__ == "__main__":`` every worker of the pool runs the study again
+    on import, and the pool breaks: the script must fail (not exit 0 with every case
+    broken), saying what to do; with the guard it runs."""
+    import subprocess
+
+    call = 'res = run_study(GRID, "study", workers=2)\nassert not res.failed, res.failed\n'
+    body = 'if __name__ == "__main__":\n' + "".join(f"    {line}\n" for line in call.splitlines())
+    script = tmp_path / "script.py"
+    script.write_text(SCRIPT.format(set=TINY, body=body if guarded else call))
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
+    proc = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True,
+        timeout=300,
+    )
+    if guarded:
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        assert len(list((tmp_path / "study" / "cases").glob(f"*/{CASE_FILE}"))) == 2
+    else:
+        assert proc.returncode != 0
+        assert "StudyFailedError" in proc.stderr and "process pool broke" in proc.stderr
+        assert 'if __name__ == "__main__":' in proc.stderr
 
 
 def test_scheduler_without_dask_says_how_to_install(

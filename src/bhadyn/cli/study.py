@@ -65,7 +65,7 @@ def study(
     """Parameter study: the cases of a grid in parallel (or on a Dask cluster), resumable,
     with summary.csv and figures per study; `positions` is set beside the published reference
     table (Li et al., Energies 2020)."""
-    from bhadyn.studies import StudyError, load_study, run_studies
+    from bhadyn.studies import StudyError, StudyFailedError, load_study, run_studies
 
     try:
         studies = load_study(name)
@@ -91,6 +91,9 @@ def study(
             )
         except (ModelError, StudyError) as exc:
             raise fail(str(exc), INPUT_ERROR) from None
+        except StudyFailedError as exc:  # shown like any study; its failures exit 1 below
+            err_console.print(f"[bold red]study failed:[/] {escape(str(exc))}", highlight=False)
+            results = exc.results
         except KeyboardInterrupt as exc:
             raise fail(
                 f"interrupted by {signal.Signals(interrupt_exit_code(exc) - 128).name}: the "

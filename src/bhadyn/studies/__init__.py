@@ -52,7 +52,7 @@ from bhadyn.studies.report import (
     write_summary_csv,
 )
 from bhadyn.studies.report_data import PROVENANCE, record_provenance
-from bhadyn.studies.results import CaseResult, StudyEvent, StudyResult
+from bhadyn.studies.results import CaseResult, StudyEvent, StudyFailedError, StudyResult
 from bhadyn.studies.run_output import OutputWorkers
 from bhadyn.studies.runner import run_studies, run_study
 from bhadyn.studies.similarity import (
@@ -122,6 +122,7 @@ __all__ = [
     "Study",
     "StudyError",
     "StudyEvent",
+    "StudyFailedError",
     "StudyResult",
     "Target",
     "TargetRow",

@@ -40,12 +40,14 @@ __all__ = [
     "Done",
     "FollowUp",
     "Outcome",
+    "POOL_BROKEN",
     "Task",
     "dask_client",
     "error_text",
     "execute_dask",
     "execute_pool",
     "execute_serial",
+    "is_lost",
     "run_case_in_dir",
     "run_case_returning_files",
     "watch_parent",
@@ -56,6 +58,13 @@ DASK_CONNECT_TIMEOUT = 30
 #: Seconds between a pool worker's checks that its parent is alive.
 PARENT_POLL_S = 0.5
 
+#: The first line of the error of a case that never finished because the process pool
+#: broke (:func:`is_lost`).
+POOL_BROKEN = (
+    "lost: the process pool broke (a worker process died, or could not start) before this "
+    "case finished"
+)
+
 #: A ``dask.distributed.Client``; typed loosely because Dask is optional and its client is
 #: not fully typed.
 DaskClient: TypeAlias = Any
@@ -65,6 +74,12 @@ def error_text(exc: BaseException) -> str:
     """A case's failure as text: the exception and the last frames of its traceback."""
     tb = traceback.format_exception(type(exc), exc, exc.__traceback__)
     return f"{type(exc).__name__}: {exc}\n{''.join(tb[-3:])}".strip()
+
+
+def is_lost(error: str | None) -> bool:
+    """Whether a case's ``error`` says that the process pool broke under it
+    (:data:`POOL_BROKEN`): the case was not computed, rather than failed."""
+    return error is not None and error.startswith(POOL_BROKEN)
 
 
 def run_case_in_dir(model_toml: str, directory: str, light: bool = False) -> dict[str, Any]:
@@ -154,6 +169,7 @@ def execute_pool(
     warm workers."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
 
     # "spawn": fresh interpreters, no fork of a parent that may run threads (rich's refresh
     # thread, a Dask client); costs one import of bhadyn per worker.
@@ -170,7 +186,9 @@ def execute_pool(
         for fut in as_completed(futures):
             try:
                 outcome = fut.result()
-            except Exception as exc:  # noqa: BLE001 - a dead worker fails its case only
+            except BrokenProcessPool as exc:  # a worker died: this case was never finished
+                outcome = {"error": f"{POOL_BROKEN}\n{error_text(exc)}"}
+            except Exception as exc:  # noqa: BLE001 - a case's failure is a value
                 outcome = {"error": error_text(exc)}
             done(futures[fut], outcome)
         if follow_up is not None:

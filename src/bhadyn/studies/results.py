@@ -15,7 +15,7 @@ from bhadyn.studies.definition import Study
 from bhadyn.studies.job import RESULT
 from bhadyn.studies.plan import Case
 
-__all__ = ["CaseResult", "StudyEvent", "StudyResult"]
+__all__ = ["CaseResult", "StudyEvent", "StudyFailedError", "StudyResult"]
 
 
 @dataclass(frozen=True)
@@ -91,3 +91,17 @@ class StudyResult:
             "rows": list(self.rows),
             "files": [str(f) for f in self.files],
         }
+
+
+class StudyFailedError(RuntimeError):
+    """A study call that produced nothing to trust: every case failed, or the process pool
+    broke (a worker process died or could not start), so that cases were never run.
+
+    Raised after the study folders are written (their failed cases recorded, the finished
+    ones kept for a resume); ``results`` holds the :class:`StudyResult` of each study as
+    :func:`bhadyn.studies.run_studies` would have returned it.
+    """
+
+    def __init__(self, message: str, results: list[StudyResult]):
+        super().__init__(message)
+        self.results = results

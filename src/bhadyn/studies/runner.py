@@ -30,11 +30,12 @@ from bhadyn.studies.executors import (
     execute_dask,
     execute_pool,
     execute_serial,
+    is_lost,
 )
 from bhadyn.studies.job import SUMMARY
 from bhadyn.studies.plan import Case, plan_cases
 from bhadyn.studies.report import finish_study
-from bhadyn.studies.results import CaseResult, StudyEvent, StudyResult
+from bhadyn.studies.results import CaseResult, StudyEvent, StudyFailedError, StudyResult
 from bhadyn.studies.store import (
     CASE_FILE,
     fresh_dir,
@@ -87,10 +88,16 @@ def run_studies(
 
     Returns
     -------
-    One :class:`StudyResult` per study. Cases that fail are reported there, not raised.
+    One :class:`StudyResult` per study. Cases that fail are reported there, not raised,
+    unless nothing can be trusted (below).
 
     Raises
     ------
+    StudyFailedError
+        After the folders are written, when every case of the call failed, or when the
+        process pool broke and left cases not run (a worker process died; or could not
+        start, as when a script runs a study without ``if __name__ == "__main__":``). Its
+        ``results`` are the studies' results.
     ModelError
         When a case's model is invalid, or its run could not be summarised (no measuring
         position, an analysis window longer than the run, ...:
@@ -135,7 +142,31 @@ def run_studies(
     finally:
         if owned and client is not None:
             client.close()
+    _raise_if_failed(results)
     return results
+
+
+def _raise_if_failed(results: list[StudyResult]) -> None:
+    """Raise :class:`StudyFailedError` when the call has nothing to trust: every case
+    failed, or cases were lost to a broken process pool."""
+    cases = [c for r in results for c in r.cases]
+    lost = [c for c in cases if is_lost(c.error)]
+    if lost:
+        raise StudyFailedError(
+            f"the process pool broke: {len(lost)} of {len(cases)} cases were not run (a "
+            "worker process died, or could not start). A script that runs a study in "
+            "worker processes must do so under `if __name__ == \"__main__\":`, because each "
+            "worker imports the script; the finished cases are kept and the same call "
+            "resumes",
+            results,
+        )
+    if cases and not any(c.ok for c in cases):
+        first = next((c for c in cases if c.error), cases[0])
+        why = (first.error or (first.summary or {}).get("message") or "").split("\n")[0]
+        raise StudyFailedError(
+            f"every case failed ({len(cases)}); {first.case.id}: {why or 'no summary'}",
+            results,
+        )
 
 
 def _refuse_unmeasurable(cases: Iterable[tuple[Study, Case]]) -> None:
