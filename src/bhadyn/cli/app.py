@@ -7,17 +7,22 @@ field, the value and what is allowed.
 
 This module makes the typer app and registers the commands, in the order ``--help`` lists
 them; each command lives in its own module of :mod:`bhadyn.cli`, what they share in
-:mod:`bhadyn.cli.common`.
+:mod:`bhadyn.cli.common`. The help pages rewrap each paragraph of a docstring at the
+terminal's width (typer keeps a docstring's line breaks), and a flag shows no value type
+(typer would show ``<bool>``).
 """
 
 from __future__ import annotations
 
 import atexit
+import inspect
 import os
 import sys
 import threading
+from typing import Any
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
 from bhadyn.cli.buckling import buckling
 from bhadyn.cli.calibrate import calibrate
@@ -30,9 +35,52 @@ from bhadyn.cli.run import run
 from bhadyn.cli.scale import scale
 from bhadyn.cli.study import study
 
-__all__ = ["app", "main"]
+__all__ = ["Command", "Group", "app", "main", "paragraphs"]
+
+
+def paragraphs(text: str | None) -> str | None:
+    """``text`` (a docstring) with each paragraph on one line, paragraphs apart by a blank
+    line, so that the help page wraps them at the terminal's width."""
+    if text is None:
+        return None
+    return "\n\n".join(" ".join(p.split()) for p in inspect.cleandoc(text).split("\n\n"))
+
+
+def _no_flag_type(params: list[Any]) -> None:
+    """Show no value type for the flags among ``params`` (an empty metavar)."""
+    for param in params:
+        if getattr(param, "is_flag", False) and param.metavar is None:
+            param.metavar = ""
+
+
+class Command(TyperCommand):
+    """A command whose help rewraps its docstring's paragraphs and shows no type for a
+    flag."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.help = paragraphs(self.help)
+        _no_flag_type(self.params)
+
+    def get_help_option(self, ctx: Any) -> Any:
+        """The ``--help`` flag, without a value type."""
+        option = super().get_help_option(ctx)
+        _no_flag_type([] if option is None else [option])
+        return option
+
+
+class Group(TyperGroup):
+    """The ``bhadyn`` group: its ``--help`` flag shows no value type."""
+
+    def get_help_option(self, ctx: Any) -> Any:
+        """The ``--help`` flag, without a value type."""
+        option = super().get_help_option(ctx)
+        _no_flag_type([] if option is None else [option])
+        return option
+
 
 app = typer.Typer(
+    cls=Group,
     help="bhadyn — dynamics of a drill string's bottom hole assembly in horizontal wells.",
     no_args_is_help=False,
     add_completion=False,
@@ -40,9 +88,9 @@ app = typer.Typer(
 )
 
 for _command in (check, static, modes, buckling, run, classify, scale, study, calibrate):
-    app.command()(guarded(_command))  # no traceback reaches the user (cli.common.guarded)
-app.command(name="map")(guarded(map_))
-app.command()(guarded(report))
+    app.command(cls=Command)(guarded(_command))  # no traceback reaches the user (guarded)
+app.command(name="map", cls=Command)(guarded(map_))
+app.command(cls=Command)(guarded(report))
 
 
 def main() -> None:  # pragma: no cover - exits the process

@@ -20,7 +20,9 @@ from bhadyn.cli.common import (
     escape,
     fail,
     load_or_exit,
+    plural,
     print_json,
+    print_table,
 )
 from bhadyn.model import to_si
 
@@ -118,7 +120,7 @@ def buckling(
     if res.iterations or res.converged is not None:
         state = (
             f"self-consistent: linearised about WOB {_both(res.linearised_at or 0.0)} after "
-            f"{res.iterations} step(s) WOB ← first WOB"
+            f"{plural(res.iterations, 'step')} WOB ← first WOB"
         )
         say(state + ("" if res.converged else f"; not converged: {escape(res.note or '')}"))
     where = (
@@ -159,7 +161,7 @@ def buckling(
                 "" if field else _ratio(sec.ratio),
                 end_section=field,
             )
-    say(table)
+    print_table(table, keys=(0, 1, 2))  # the section, where it is, the unit of its row
     notes = [
         "s: on the wall, m from the bit; first: the first WOB, the lowest mode of the "
         "section and its free spans, the neighbouring sections held; wall: the section "

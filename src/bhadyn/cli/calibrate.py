@@ -15,15 +15,18 @@ from bhadyn.cli.common import (
     SchedulerOpt,
     SetOpt,
     WorkersOpt,
+    capped_workers,
     check_executor,
     check_out,
     console,
     err_console,
     escape,
     fail,
+    plural,
     print_json,
+    print_table,
 )
-from bhadyn.model import ModelError
+from bhadyn.model import DEFAULT_MODEL, ModelError
 
 if TYPE_CHECKING:
     from bhadyn.studies import CalibrationResult
@@ -49,7 +52,11 @@ def calibrate(
     ],
     model: Annotated[
         Path | None,
-        typer.Option("--model", help="Base model (default: the target's base, else lab-rig)."),
+        typer.Option(
+            "--model",
+            help="Base model TOML file or built-in name (default: the target's base, else "
+            f"{DEFAULT_MODEL}, the default of every command).",
+        ),
     ] = None,
     set_: SetOpt = None,
     workers: WorkersOpt = None,
@@ -105,12 +112,13 @@ def calibrate(
 
     check_out(out)
     check_executor(workers, scheduler)
+    workers = capped_workers(workers)
 
     def progress(ev: StudyEvent) -> None:
         if quiet or as_json:
             return
         if ev.kind == "planned" and ev.total:
-            err_console.print(f"batch of {ev.total} case(s)", highlight=False)
+            err_console.print(f"batch of {plural(ev.total, 'case')}", highlight=False)
 
     from bhadyn.io import folder_lock
 
@@ -151,9 +159,9 @@ def _print_calibration(res: CalibrationResult, out: Path) -> None:
             p.path,
             f"{res.values[p.path]:.5g}",
             "—" if sd is None else f"{sd:.2g}",
-            f"{p.low:g} … {p.high:g}",
+            f"{p.low:g} to {p.high:g}",
         )
-    console.print(table)
+    print_table(table)
     rt = Table(title="residuals (fitted window)")
     for col in ("s m", "X mm", "X target", "Y mm", "Y target", "state", "state target"):
         rt.add_column(col, justify="right")
@@ -168,10 +176,10 @@ def _print_calibration(res: CalibrationResult, out: Path) -> None:
             str(r[f"state_{w}"]),
             str(r["state_target"] or "—"),
         )
-    console.print(rt)
+    print_table(rt)
     console.print(
         "mean |relative error|: "
         + ", ".join(f"{w} window {100 * v:.1f} %" for w, v in res.mean_abs_relative_error.items())
-        + f"; {res.evaluations} case runs; files in {out}/",
+        + f"; {plural(res.evaluations, 'case run')}; files in {out}/",
         highlight=False,
     )

@@ -12,12 +12,14 @@ rich markup, so that text such as ``[length]`` is shown as written.
 from __future__ import annotations
 
 import contextlib
+import copy
+import dataclasses
 import functools
 import json
 import os
 import signal
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING, Annotated, Any, TypeVar
@@ -25,6 +27,7 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 import typer
 from rich.console import Console
 from rich.markup import escape
+from rich.measure import Measurement
 from rich.progress import (
     BarColumn,
     Progress,
@@ -33,9 +36,10 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
+from rich.table import Table
 
 from bhadyn.jsonable import json_ready
-from bhadyn.model import BHAModel, ModelError, load_model
+from bhadyn.model import DEFAULT_MODEL, BHAModel, ModelError, load_model
 
 if TYPE_CHECKING:
     from bhadyn.studies import StudyEvent
@@ -49,7 +53,9 @@ __all__ = [
     "check_executor",
     "check_figure",
     "check_out",
+    "capped_workers",
     "escape",
+    "fitted_tables",
     "guarded",
     "interrupt_exit_code",
     "signals_interrupt",
@@ -65,7 +71,9 @@ __all__ = [
     "err_console",
     "fail",
     "load_or_exit",
+    "plural",
     "print_json",
+    "print_table",
     "progress_bar",
     "save_figure",
 ]
@@ -83,7 +91,7 @@ err_console = Console(stderr=True)
 ModelArg = Annotated[
     Path | None,
     typer.Argument(
-        help="Model TOML file, or a built-in model: li2020-model (the default), li2020-rig, "
+        help=f"Model TOML file, or a built-in model: {DEFAULT_MODEL} (the default), li2020-rig, "
         "lab-rig, field-prototype, directional-8.5in."
     ),
 ]
@@ -335,3 +343,106 @@ def case_progress(bar: Progress, label: str) -> Callable[[StudyEvent], None]:
         bar.update(task[0], completed=ev.done, sim=f"{ev.done}/{ev.total} ({ev.case} {mark})")
 
     return progress
+
+
+def capped_workers(workers: int | None) -> int | None:
+    """``--workers`` capped at the cores this process may use
+    (:func:`bhadyn.studies.capped_workers`), with a warning on stderr where it was more;
+    None (the default: all cores) stays None."""
+    from bhadyn.studies import available_cores
+    from bhadyn.studies import capped_workers as cap
+
+    if workers is None:
+        return None
+    capped = cap(workers)
+    if capped < workers:
+        err_console.print(
+            f"[bold yellow]warning:[/] --workers {workers}: this machine gives the process "
+            f"{plural(available_cores(), 'core')}; running {plural(capped, 'worker')}",
+            highlight=False,
+        )
+    return capped
+
+
+def plural(count: float, noun: str, many: str | None = None) -> str:
+    """``count`` and ``noun``, in the plural (``many``, default ``noun + "s"``) unless the
+    count reads 1: ``1 case``, ``2 cases``, ``0 cells``, ``1.5 revolutions``."""
+    text = str(count) if isinstance(count, int) else f"{count:g}"
+    return f"{text} {noun if text == '1' else (many or noun + 's')}"
+
+
+def _natural_width(table: Table) -> int:
+    """Width of ``table`` in terminal cells with no cell wrapped (its widest form)."""
+    return Measurement.get(console, console.options.update_width(10_000), table).maximum
+
+
+def _columns_of(table: Table, indices: Sequence[int], title: Any, no_wrap: bool) -> Table:
+    """A copy of ``table`` with only the columns ``indices`` (same rows, style and box)."""
+    part = copy.copy(table)
+    part.title = title
+    part.columns = [
+        dataclasses.replace(
+            table.columns[i],
+            _cells=list(table.columns[i].cells),
+            _index=j,
+            no_wrap=no_wrap,
+            overflow="fold",
+        )
+        for j, i in enumerate(indices)
+    ]
+    return part
+
+
+def fitted_tables(table: Table, width: int, keys: Sequence[int] = (0,)) -> list[Table]:
+    """``table`` laid out in ``width`` terminal columns without cutting a cell: the table
+    itself where it fits unwrapped, else as few tables of consecutive columns as fit, each
+    repeating the ``keys`` columns (those that name a row: the case, the position), the
+    columns shared out so that the parts are of about one width, the first part with the
+    title and the others titled "(continued)". A cell is never shortened with an ellipsis;
+    only keys and one column wider than ``width`` together would wrap (folding at the
+    edge)."""
+    n = len(table.columns)
+    key = [k for k in keys if 0 <= k < n]
+    whole = _columns_of(table, range(n), table.title, no_wrap=True)
+    if _natural_width(whole) <= width:
+        return [whole]
+    rest = [i for i in range(n) if i not in key]
+    widths: dict[tuple[int, int], int] = {}
+
+    def part_width(a: int, b: int) -> int:  # the part of rest[a:b] with the keys
+        if (a, b) not in widths:
+            indices = sorted([*key, *rest[a:b]])
+            widths[a, b] = _natural_width(_columns_of(table, indices, None, no_wrap=True))
+        return widths[a, b]
+
+    # best[j][k]: the narrowest widest part of rest[:j] cut into k parts, and the cuts
+    best: dict[tuple[int, int], tuple[int, tuple[int, ...]]] = {(0, 0): (0, ())}
+    for k in range(1, len(rest) + 1):
+        for j in range(k, len(rest) + 1):
+            options = [
+                (max(best[i, k - 1][0], part_width(i, j)), (*best[i, k - 1][1], j))
+                for i in range(k - 1, j)
+                if (i, k - 1) in best
+            ]
+            if options:
+                best[j, k] = min(options)
+        if best[len(rest), k][0] <= width:
+            break
+    cuts = best[len(rest), k][1]
+    title = table.title
+    parts = []
+    for g, (a, b) in enumerate(zip((0, *cuts[:-1]), cuts, strict=True)):
+        head = title if g == 0 else (f"{title} (continued)" if title else "(continued)")
+        indices = sorted([*key, *rest[a:b]])
+        part = _columns_of(table, indices, head, no_wrap=True)
+        if _natural_width(part) > width:
+            part = _columns_of(table, indices, head, no_wrap=False)
+        parts.append(part)
+    return parts
+
+
+def print_table(table: Table, keys: Sequence[int] = (0,)) -> None:
+    """Print ``table`` on stdout at the console's width, split by :func:`fitted_tables`
+    (``keys``: the columns that name a row, repeated in each part) rather than cut."""
+    for part in fitted_tables(table, console.width, keys):
+        console.print(part)

@@ -22,6 +22,7 @@ from bhadyn.cli.common import (
     fail,
     load_or_exit,
     print_json,
+    print_table,
     save_figure,
 )
 from bhadyn.model import component_table, derived_numbers, dump_toml
@@ -45,7 +46,7 @@ def check(model: ModelArg = None, set_: SetOpt = None, as_json: JsonOpt = False)
         return
     console.print(f"[bold]model {escape(m.name)}[/] — valid; resolved in SI:\n")
     sys.stdout.write(dump_toml(m) + "\n")
-    console.print(_components(m))
+    print_table(_components(m))
     table = Table(title="derived numbers (SI)")
     for col in ("section", "kind", "length m", "mass kg", "EI N·m²", "clearance mm", "w_b N/m"):
         table.add_column(col, justify="right")
@@ -59,7 +60,7 @@ def check(model: ModelArg = None, set_: SetOpt = None, as_json: JsonOpt = False)
             f"{row['radial_clearance_m'] * 1e3:.4g}",
             f"{row['buoyed_weight_N_m']:.4g}",
         )
-    console.print(table)
+    print_table(table)
     console.print(
         f"total length {derived['length_m']:.4g} m, mass {derived['mass_kg']:.4g} kg, "
         f"buoyed weight {derived['buoyed_weight_N']:.4g} N "
@@ -121,7 +122,7 @@ def static(
         table.add_column(col, justify="right")
     for name, r in res.reactions.items():
         table.add_row(name, *(f"{v:.4g}" for v in r["force_N"] + r["moment_Nm"]))
-    console.print(table)
+    print_table(table)
     if plot is not None:
         console.print(f"figure written to {plot}")
 
@@ -176,7 +177,7 @@ def modes(
                 md.whirl or "—",
                 "yes" if md.stable else "[red]NO[/]",
             )
-    console.print(table)
+    print_table(table, keys=(0, 1))  # the speed and the mode's number
     crit = ", ".join(f"{c:.4g}" for c in res.critical_speeds_rpm[:12]) or "none in range"
     console.print(f"critical speeds (1× rotation), r/min: {crit}")
 

@@ -20,11 +20,14 @@ from bhadyn.cli.common import (
     SharedDirOpt,
     ShortOpt,
     WorkersOpt,
+    capped_workers,
     case_progress,
     console,
     err_console,
     fail,
+    plural,
     print_json,
+    print_table,
     progress_bar,
 )
 from bhadyn.cli.report import report_beside
@@ -83,6 +86,7 @@ def map_(
     lateral displacement as contours; failed cells crossed out) and map.json into --out."""
     from bhadyn.studies import StudyError, run_state_map
 
+    workers = capped_workers(workers)
     with progress_bar(quiet or as_json) as bar:
         try:
             result = run_state_map(
@@ -109,7 +113,8 @@ def map_(
     failed = [c for c in result.cells if c.status == "failed"]
     if failed:
         err_console.print(
-            f"[bold yellow]warning:[/] {len(failed)} cell(s) failed and are shown as such: "
+            f"[bold yellow]warning:[/] {plural(len(failed), 'cell')} failed and "
+            f"{'is' if len(failed) == 1 else 'are'} shown as such: "
             + "; ".join(f"{c.case}: {c.message.splitlines()[0][:100]}" for c in failed[:3]),
             highlight=False,
         )
@@ -133,10 +138,10 @@ def _print_map(res: StateMap) -> None:
             f"{res.y_values[iy]:.4g}",
             *(grid.get((ix, iy), "—") for ix in range(len(res.x_values))),
         )
-    console.print(table)
+    print_table(table)
     counts = ", ".join(f"{k}: {v}" for k, v in res.counts().items())
     console.print(
-        f"{len(res.cells)} cells ({counts}); n/m: ran, but no steady state; files in "
+        f"{plural(len(res.cells), 'cell')} ({counts}); n/m: ran, but no steady state; files in "
         f"{res.directory}/ (map.png, map.json, summary.csv)",
         highlight=False,
     )

@@ -24,7 +24,9 @@ from bhadyn.cli.common import (
     escape,
     fail,
     load_or_exit,
+    plural,
     print_json,
+    print_table,
     progress_bar,
 )
 from bhadyn.cli.report import ReportOpt, record_beside, report_beside
@@ -195,18 +197,20 @@ def _print_summary(m: BHAModel, summary: dict[str, Any], out: Path) -> None:
             _num(whole.get("x_range_mm")),
             _num(whole.get("y_range_mm")),
         )
-    console.print(table)
+    print_table(table)
     st = summary["window"]["steady"]
     console.print(
         f"steady window t = {st['start_s']:.4g} to {st['end_s']:.4g} s (ramp "
-        f"{st['ramp_time_s']:g} s + {st['transient_revolutions']:g} revolutions discarded); "
+        f"{st['ramp_time_s']:g} s + {plural(st['transient_revolutions'], 'revolution')} "
+        "discarded); "
         f"'whole': from rest, t = 0 to {summary['window']['whole_run']['end_s']:.4g} s",
         highlight=False,
     )
     if st.get("note") and summary["status"] == "SUCCESS":
         err_console.print(f"[bold yellow]warning:[/] {escape(st['note'])}", highlight=False)
     console.print(
-        f"{summary['steps']} steps, {summary['newton_iterations']} Newton iterations, "
+        f"{plural(summary['steps'], 'step')}, "
+        f"{plural(summary['newton_iterations'], 'Newton iteration')}, "
         f"{summary['simulated_time_s']:.3g} s simulated in {summary['wall_time_s']:.3g} s; "
         f"files in {out}/"
     )

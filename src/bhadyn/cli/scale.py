@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from bhadyn.cli.common import JsonOpt, load_or_exit, print_json
+from bhadyn.cli.common import JsonOpt, console, load_or_exit, print_json
 
 __all__ = ["FIELD_MODEL", "scale"]
 
@@ -37,4 +37,4 @@ def scale(
     if as_json:
         print_json(report.to_dict())
     else:
-        sys.stdout.write(render_text(report) + "\n")
+        sys.stdout.write(render_text(report, width=console.width) + "\n")

@@ -19,6 +19,7 @@ from bhadyn.cli.common import (
     SharedDirOpt,
     ShortOpt,
     WorkersOpt,
+    capped_workers,
     case_progress,
     check_executor,
     check_out,
@@ -27,7 +28,9 @@ from bhadyn.cli.common import (
     escape,
     fail,
     interrupt_exit_code,
+    plural,
     print_json,
+    print_table,
     progress_bar,
     signals_interrupt,
 )
@@ -75,6 +78,7 @@ def study(
         out = Path("bhadyn-study") if name == "all" else Path("bhadyn-study") / studies[0].name
     check_out(out)
     check_executor(workers, scheduler, shared_dir)
+    workers = capped_workers(workers)
     with progress_bar(quiet or as_json) as bar, signals_interrupt():
         try:  # Ctrl-C and SIGTERM end the pool; the finished cases stay for a resume
             results = run_studies(
@@ -144,12 +148,12 @@ def _print_study(res: StudyResult) -> None:
             whirl,
             r.get("state") or r["status"],
         )
-    console.print(table)
+    print_table(table, keys=(0, len(st.axis_paths) + 1))  # the case and the position
     if not st.axes:
         _print_reference(res)
     counts = {h: sum(c.how == h for c in res.cases) for h in ("run", "skipped", "copied")}
     console.print(
-        f"{len(res.cases)} cases ({counts['run']} run, {counts['skipped']} already "
+        f"{plural(len(res.cases), 'case')} ({counts['run']} run, {counts['skipped']} already "
         f"done, {counts['copied']} copied); files in {res.directory}/",
         highlight=False,
     )
@@ -174,4 +178,4 @@ def _print_reference(res: StudyResult) -> None:
             r["state"] or "—",
             r["state_ref"] or "—",
         )
-    console.print(ref)
+    print_table(ref)

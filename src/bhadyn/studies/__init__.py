@@ -33,6 +33,7 @@ from bhadyn.studies.definition import (
     load_study,
     study_from_dict,
 )
+from bhadyn.studies.executors import available_cores, capped_workers
 from bhadyn.studies.html_page import PlotlyMissing
 from bhadyn.studies.html_report import (
     REPORT,
@@ -93,7 +94,9 @@ __all__ = [
     "REPORT",
     "ReportError",
     "StateMap",
+    "available_cores",
     "build_report",
+    "capped_workers",
     "folder_kind",
     "load_state_map",
     "parse_axis",

@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 from bhadyn.io import atomic_path, save_figure, write_text
 from bhadyn.jsonable import json_ready
 from bhadyn.model import (
+    DEFAULT_MODEL,
     BHAModel,
     ModelError,
     apply_overrides,
@@ -161,7 +162,8 @@ def calibrate(
     target : a :class:`Target` or a TOML/CSV file
     fits : ``"PATH=LO:HI"`` strings or :class:`FitParameter`
     out : output folder (and the case cache)
-    model : base model (default: the target's ``base``, else the straight laboratory rig)
+    model : base model (default: the target's ``base``, else
+        :data:`bhadyn.model.DEFAULT_MODEL`, the default of every command)
     overrides : fixed changes of the base model (after the target's ``set``), for example
         the shapes of the bows whose amplitudes are fitted
     x0 : start values (SI) by path; default the base model's values, else mid-bounds
@@ -186,7 +188,7 @@ def calibrate(
     from scipy.optimize import least_squares
 
     tgt = target if isinstance(target, Target) else load_target(target)
-    source = model if model is not None else (tgt.base or "lab-rig")
+    source = model if model is not None else (tgt.base or DEFAULT_MODEL)
     try:
         base = apply_overrides(raw_model(source), dict(tgt.set))
         if overrides:

@@ -76,7 +76,8 @@ class Study:
         positions (the position study)
     short : apply :data:`SHORT_OVERRIDES`
     position : measuring position (m from the bit) shown in the figures of a grid study; the
-        case's nearest measuring position is used
+        case's nearest measuring position is used. It must lie on the string (0 to its
+        length), which :func:`bhadyn.studies.plan.plan_cases` checks against each case
     """
 
     name: str
@@ -187,6 +188,13 @@ def read_study_file(path: Path) -> Study:
         raise StudyError(f"{path}: not valid TOML: {exc}") from None
     except OSError as exc:
         raise StudyError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+    if not isinstance(data.get("study"), Mapping):
+        found = f"top-level keys: {', '.join(sorted(data))}" if data else "the file is empty"
+        raise StudyError(
+            f"{path}: no [study] table ({found}); expected a study TOML with a [study] table "
+            f"of {', '.join(sorted(_STUDY_KEYS))}, and its grid in [study.axes] "
+            '(for example "operation.rpm" = [100, 300])'
+        )
     return study_from_dict(data, name=path.stem, root=path.parent)
 
 

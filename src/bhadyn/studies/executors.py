@@ -42,6 +42,8 @@ __all__ = [
     "Outcome",
     "POOL_BROKEN",
     "Task",
+    "available_cores",
+    "capped_workers",
     "dask_client",
     "error_text",
     "execute_dask",
@@ -68,6 +70,26 @@ POOL_BROKEN = (
 #: A ``dask.distributed.Client``; typed loosely because Dask is optional and its client is
 #: not fully typed.
 DaskClient: TypeAlias = Any
+
+
+def available_cores() -> int:
+    """The number of cores this process may run on: ``os.process_cpu_count()`` (Python
+    3.13), else the CPU affinity mask (``os.sched_getaffinity``, where the system has one),
+    else ``os.cpu_count()``; at least 1."""
+    counter = getattr(os, "process_cpu_count", None)
+    if counter is not None:
+        count = counter()
+    elif hasattr(os, "sched_getaffinity"):
+        count = len(os.sched_getaffinity(0))
+    else:
+        count = os.cpu_count()
+    return max(int(count or 1), 1)
+
+
+def capped_workers(workers: int) -> int:
+    """``workers`` local processes capped at :func:`available_cores`: more processes than
+    cores only share the cores, each case slower, and cost memory. At least 1."""
+    return max(min(int(workers), available_cores()), 1)
 
 
 def error_text(exc: BaseException) -> str:
@@ -164,9 +186,9 @@ FollowUp = Callable[[Any], None]
 def execute_pool(
     tasks: Sequence[Task], workers: int, done: Done, follow_up: FollowUp | None = None
 ) -> None:
-    """Run the tasks in a pool of at most ``workers`` spawned processes, which end with
-    this one (:func:`watch_parent`); then ``follow_up(pool)``, so that later work reuses the
-    warm workers."""
+    """Run the tasks in a pool of at most ``workers`` spawned processes (capped at the cores
+    available, :func:`capped_workers`), which end with this one (:func:`watch_parent`); then
+    ``follow_up(pool)``, so that later work reuses the warm workers."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
@@ -174,7 +196,7 @@ def execute_pool(
     # "spawn": fresh interpreters, no fork of a parent that may run threads (rich's refresh
     # thread, a Dask client); costs one import of bhadyn per worker.
     pool = ProcessPoolExecutor(
-        max_workers=min(workers, len(tasks)),
+        max_workers=min(capped_workers(workers), len(tasks)),
         mp_context=multiprocessing.get_context("spawn"),
         initializer=watch_parent,
         initargs=(os.getpid(),),

@@ -32,7 +32,7 @@ from bhadyn.model import (
     raw_model,
 )
 from bhadyn.plot import value_label
-from bhadyn.studies.definition import SHORT_OVERRIDES, Study
+from bhadyn.studies.definition import SHORT_OVERRIDES, Study, StudyError
 
 __all__ = [
     "Case",
@@ -42,6 +42,10 @@ __all__ = [
     "plan_cases",
     "resolved_value",
 ]
+
+#: Slack (m) of the check that a study's position lies on the string: the length is a sum
+#: of section lengths, so round-off of a few ulps must not refuse a position at the top.
+POSITION_SLACK = 1e-9
 
 
 @dataclass(frozen=True)
@@ -116,6 +120,9 @@ def plan_cases(
     ------
     ModelError
         If a case's model is invalid; the message names the case.
+    StudyError
+        If the study's ``position`` (m from the bit) is off a case's string (beyond 0 to its
+        length, with :data:`POSITION_SLACK`).
     """
     source = model if model is not None else study.base
     raw = raw_model(source)
@@ -133,6 +140,14 @@ def plan_cases(
         except ModelError as exc:
             problems = [(f"{study.name}/{cid}: {p}" if p else p, v, m) for p, v, m in exc.problems]
             raise ModelError(problems) from None
+        if study.axes and not (
+            -POSITION_SLACK <= study.position <= resolved.length + POSITION_SLACK
+        ):
+            raise StudyError(
+                f"{study.name}: study.position = {study.position:g} m is off the string of "
+                f"case {cid}; allowed: 0 to {resolved.length:g} m (the string's length), m "
+                "from the bit"
+            )
         cases.append(Case(cid, values, resolved, model_digest(resolved)))
     return cases
 

@@ -1,11 +1,13 @@
 """The similarity report as a plain-text table, for people (``bhadyn scale``).
 
 Lengths are shown in m or mm, moduli in GPa, WOB in N (lab) and kN (field), speeds in r/min,
-as each row's unit says.
+as each row's unit says. Given a width (terminal columns), a table wider than it is shown one
+row at a time, a field a line, and long lines are wrapped at words.
 """
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 
 from bhadyn.studies.similarity.report import SimilarityReport
@@ -23,18 +25,48 @@ def _fmt_values(values: Sequence[float], scale: float = 1.0) -> str:
     return ", ".join(_fmt(v / scale) for v in values)
 
 
-def _columns(rows: Sequence[Sequence[str]], indent: str = "  ") -> list[str]:
+def _columns(
+    rows: Sequence[Sequence[str]], width: int | None, indent: str = "  ", header: bool = True
+) -> list[str]:
+    """``rows`` as aligned columns; where that is wider than ``width``, each row as a block:
+    its first cell, then the others named by the header row (``header``), wrapped."""
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    return [
+    lines = [
         indent + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
         for r in rows
     ]
+    if width is None or max(len(line) for line in lines) <= width:
+        return lines
+    names = rows[0] if header else [""] * len(rows[0])
+    out: list[str] = []
+    for r in rows[1:] if header else rows:
+        out += _wrapped(r[0], width, indent)
+        cells = [f"{n}: {c}" if n else c for n, c in zip(names[1:], r[1:], strict=True)]
+        out += _wrapped("; ".join(cells), width, indent + "    ", "  ")
+    return out
 
 
-def render_text(report: SimilarityReport) -> str:
-    """The report as a plain-text table (for ``bhadyn scale``)."""
+def _wrapped(text: str, width: int | None, indent: str, more: str = "    ") -> list[str]:
+    """``text`` after ``indent``, wrapped at words to ``width`` (None: one line), its later
+    lines indented by ``more`` beyond."""
+    if width is None:
+        return [indent + text]
+    return textwrap.wrap(
+        text,
+        width=max(width, len(indent) + 20),
+        initial_indent=indent,
+        subsequent_indent=indent + more,
+        break_long_words=False,
+        break_on_hyphens=False,
+    )
+
+
+def render_text(report: SimilarityReport, width: int | None = None) -> str:
+    """The report as a plain-text table (for ``bhadyn scale``), in lines of at most ``width``
+    characters (terminal columns; None: tables on one line a row, however wide)."""
     m, p, r = report.lab, report.field, report.ratios
-    lines = [f"Similarity: {m.name} (model, lab) -> {p.name} (prototype, field)", ""]
+    lines = _wrapped(f"Similarity: {m.name} (model, lab) -> {p.name} (prototype, field)", width, "")
+    lines.append("")
 
     lines.append("Scales")
     rows = [["quantity", "lab", "field", "field/lab"]]
@@ -52,7 +84,7 @@ def render_text(report: SimilarityReport) -> str:
     ):
         ratio = _fmt(b / a) if a else "-"
         rows.append([label, f"{_fmt(a / scale)} {unit}", f"{_fmt(b / scale)} {unit}", ratio])
-    lines += _columns(rows)
+    lines += _columns(rows, width)
 
     lines += ["", "Study ratios (docs/similarity.md)"]
     rows = [
@@ -68,7 +100,7 @@ def render_text(report: SimilarityReport) -> str:
         ["  keeping Ω/ω₁ (dimensional analysis)", _fmt(r.rotary_speed_ratio_bending)],
         ["  keeping Ω² c/g (Froude)", _fmt(r.rotary_speed_ratio_froude)],
     ]
-    lines += _columns(rows)
+    lines += _columns(rows, width, header=False)
 
     lines += ["", "Dimensionless groups"]
     rows = [["group", "definition", "lab", "field", "field/lab", "verdict"]]
@@ -76,7 +108,7 @@ def render_text(report: SimilarityReport) -> str:
         label = g.key if g.category == "physical" else f"{g.key} (numerical)"
         ratio = "-" if g.ratio is None else _fmt(g.ratio)
         rows.append([label, g.symbol, _fmt(g.lab), _fmt(g.field), ratio, g.statement])
-    lines += _columns(rows)
+    lines += _columns(rows, width)
 
     lines += ["", "Field equivalents (docs/model.md, reference studies)"]
     rows = [["study", "model values", "field (study's rules)", "field (dimensional)", "rule"]]
@@ -92,7 +124,7 @@ def render_text(report: SimilarityReport) -> str:
         if row.field_dimensional is not None:
             dim_txt = f"{', '.join(f'{v:.3g}' for v in row.field_dimensional)} {row.unit}"
         rows.append([row.label, lab_txt, fld_txt, dim_txt, row.rule])
-    lines += _columns(rows)
+    lines += _columns(rows, width)
 
     lines += ["", f"Rotary-speed rules (lab at {_fmt(m.rpm)} r/min)"]
     rows = [["rule", "Ω_p/Ω_m", "field r/min", "Ω/ω₁ field/lab", "Ω²c/g field/lab"]]
@@ -106,9 +138,10 @@ def render_text(report: SimilarityReport) -> str:
                 _fmt(s.centrifugal_ratio),
             ]
         )
-    lines += _columns(rows)
+    lines += _columns(rows, width)
 
     if report.notes:
         lines += ["", "Notes"]
-        lines += [f"  - {n}" for n in report.notes]
+        for n in report.notes:
+            lines += _wrapped(f"- {n}", width, "  ", "  ")
     return "\n".join(lines) + "\n"
