@@ -260,6 +260,38 @@ def test_report_without_result_file(run_dir: Path, tmp_path: Path) -> None:
     assert "not recorded in this folder" in page
 
 
+def test_run_report_says_how_long_the_run_went(run_dir: Path) -> None:
+    """The model line gives the run's own length (0.8 s at 300 r/min after a 0.2 s ramp: 3
+    revolutions), not the model's solver.revolutions (15), which --duration replaced."""
+    page = (run_dir / "report.html").read_text()
+    assert "0.8 s simulated, 3 revolutions after a 0.2 s ramp" in page
+    assert "15 revolutions" not in page
+
+
+def test_orbit_titles_are_escaped_once(run_dir: Path, tmp_path: Path) -> None:
+    """Plotly reads a title's tags and &amp;, &lt;, &gt; but shows &quot; as written: a state
+    with quotes ("8" shape swing) must reach the title as it is."""
+    from bhadyn.plot import plotly_text
+
+    assert plotly_text('"8" shape swing') == '"8" shape swing'
+    assert plotly_text("a<b & c>d") == "a&lt;b &amp; c&gt;d"
+    d = tmp_path / "eight"
+    d.mkdir()
+    for name in ("model.toml", "summary.json", "result.nc"):
+        (d / name).write_bytes((run_dir / name).read_bytes())
+    summary = json.loads((d / "summary.json").read_text())
+    for p in summary["positions"]:
+        p["state"] = '"8" shape swing'
+    (d / "summary.json").write_text(json.dumps(summary))
+    titles = [
+        f["layout"]["title"]["text"]
+        for f in figures(build_report(d)).values()
+        if "m from the bit" in f["layout"]["title"]["text"]
+    ]
+    assert titles and all('<b>"8" shape swing</b>' in t for t in titles), titles
+    assert not any("&quot;" in t or "&#x27;" in t for t in titles)
+
+
 def test_calibration_report(tmp_path: Path) -> None:
     page = build_report(REPO / "docs" / "calibration" / "li2020-model")
     assert_self_contained(page)

@@ -27,6 +27,7 @@ from bhadyn.plot.interactive import (
     PlotlyFigure,
     SeriesData,
     orbit_figure,
+    plotly_text,
     timeseries_figure,
 )
 from bhadyn.plot.interactive_study import (
@@ -80,6 +81,7 @@ __all__ = [
     "orbit_figure",
     "path_indices",
     "plot_state_map",
+    "plotly_text",
     "rounded",
     "state_map_figure",
     "study_orbit_figures",

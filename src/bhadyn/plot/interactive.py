@@ -31,6 +31,7 @@ __all__ = [
     "PlotlyFigure",
     "SeriesData",
     "orbit_figure",
+    "plotly_text",
     "timeseries_figure",
 ]
 
@@ -54,6 +55,14 @@ NOT_MEASURED_COLOUR = "#dddddd"
 
 #: Line colours of the measuring positions (matplotlib's default cycle).
 PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+
+
+def plotly_text(text: object) -> str:
+    """``text`` escaped for Plotly's titles and labels, which read a small set of HTML tags
+    (``<br>``, ``<b>``) and entities: only ``&``, ``<`` and ``>`` are escaped, since Plotly
+    shows other entities, such as ``&quot;`` of ``html.escape``, as written."""
+    return str(text).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
 
 #: Hover text of a point of a lateral path (customdata: the time, s).
 ORBIT_HOVER = "t = %{customdata:.4f} s<br>x = %{x:.4f} mm<br>y = %{y:.4f} mm<extra></extra>"

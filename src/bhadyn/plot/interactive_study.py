@@ -19,7 +19,13 @@ from bhadyn.io import load_result
 from bhadyn.model import BHAModel, nearest_node, reference_for
 from bhadyn.plot.base import value_label
 from bhadyn.plot.calibration import CalibrationView
-from bhadyn.plot.interactive import PALETTE, PlotlyFigure, finite_or_none, orbit_figure
+from bhadyn.plot.interactive import (
+    PALETTE,
+    PlotlyFigure,
+    finite_or_none,
+    orbit_figure,
+    plotly_text,
+)
 from bhadyn.plot.study import CaseResultView, StudyView, _panels, numeric, range_rows
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -61,7 +67,7 @@ def study_orbit_figures(
         if info.get("x_range_mm") is not None:
             title += (
                 f"<br>X {info['x_range_mm']:.3f} mm, Y {info['y_range_mm']:.3f} mm: "
-                f"<b>{info.get('state') or '—'}</b>"
+                f"<b>{plotly_text(info.get('state') or '—')}</b>"
             )
         c_mm = float(sol.clearance[nearest_node(sol.s, s)]) * 1e3
         figures.append(

@@ -15,12 +15,13 @@ from typing import Any
 import tomli_w
 
 from bhadyn.model import BHAModel, derived_numbers, dump_toml
-from bhadyn.plot import orbit_figure, timeseries_figure, value_label, window_text
+from bhadyn.plot import orbit_figure, plotly_text, timeseries_figure, window_text
 from bhadyn.studies.html_page import Page, details, esc, number, state_cell, table
 from bhadyn.studies.report_data import (
     RunData,
     given_rows,
     position_series,
+    run_length,
     string_series,
     verdict_reasons,
 )
@@ -28,13 +29,14 @@ from bhadyn.studies.report_data import (
 __all__ = ["add_model_section", "add_run_sections", "model_line", "position_table"]
 
 
-def model_line(m: BHAModel) -> str:
-    """One line naming a model's operating point and numerics."""
+def model_line(m: BHAModel, duration_s: float | None = None) -> str:
+    """One line naming a model's operating point and numerics, with the length of its run
+    (:func:`~bhadyn.studies.report_data.run_length`: ``duration_s``, the time a run
+    reached, s; None: what the model asks for)."""
     return (
         f"{m.name}: {m.operation.rpm:g} r/min, WOB {m.operation.wob:g} N, μ "
-        f"{m.wellbore.friction:g}, {m.n_elements} elements, "
-        f"{value_label(m.solver.revolutions)} revolutions after a {m.operation.ramp_time:g} s "
-        f"ramp, {m.solver.step_rule()}"
+        f"{m.wellbore.friction:g}, {m.n_elements} elements, {run_length(m, duration_s)}, "
+        f"{m.solver.step_rule()}"
     )
 
 
@@ -91,14 +93,15 @@ def add_model_section(
     *,
     title: str = "Model",
     swept: Sequence[str] = (),
+    duration_s: float | None = None,
 ) -> None:
     """The model: its key numbers, the sections' derived numbers (SI), the values the user
     gave beside their SI resolution (``swept`` paths differ per case), and both TOML
-    texts."""
+    texts. ``duration_s``: the simulated time of the run shown (s), else the model's."""
     d = derived_numbers(model)
     parts = [
-        f"<p>{esc(model_line(model))}. Length {d['length_m']:.4g} m, mass {d['mass_kg']:.4g} "
-        f"kg, buoyed weight {d['buoyed_weight_N']:.4g} N. Model SHA-256 "
+        f"<p>{esc(model_line(model, duration_s))}. Length {d['length_m']:.4g} m, mass "
+        f"{d['mass_kg']:.4g} kg, buoyed weight {d['buoyed_weight_N']:.4g} N. Model SHA-256 "
         f"<code>{esc(model_hash)}</code>.</p>"
     ]
     rows = [
@@ -205,7 +208,14 @@ def position_table(summary: Mapping[str, Any], *, caption: str = "") -> str:
 
 def add_run_sections(page: Page, run: RunData, provenance: Mapping[str, Any] | None) -> None:
     """Model, summary, orbits and time series of one run."""
-    add_model_section(page, run.model, run.model_hash, provenance)
+    reached = run.summary.get("time_reached_s")
+    add_model_section(
+        page,
+        run.model,
+        run.model_hash,
+        provenance,
+        duration_s=None if reached is None else float(reached),
+    )
     summary = run.summary
     window = summary.get("window") or {}
     head = ""
@@ -239,7 +249,7 @@ def add_run_sections(page: Page, run: RunData, provenance: Mapping[str, Any] | N
         if info.get("x_range_mm") is not None:
             title += (
                 f"<br>X {info['x_range_mm']:.3f} mm, Y {info['y_range_mm']:.3f} mm: "
-                f"<b>{esc(info.get('state') or '—')}</b>"
+                f"<b>{plotly_text(info.get('state') or '—')}</b>"
             )
         c_mm = float(info.get("clearance_mm") or sol.clearance[sol.nearest_node(float(s))] * 1e3)
         figs.append(

@@ -22,6 +22,7 @@ from bhadyn.model import REFERENCE_SOURCES, BHAModel, ReferencePoint, reference_
 from bhadyn.plot import plot_study_ranges, plot_study_trajectories, value_label
 from bhadyn.studies.definition import Study
 from bhadyn.studies.plan import resolved_value
+from bhadyn.studies.report_data import run_length
 from bhadyn.studies.results import CaseResult, StudyResult
 from bhadyn.version import __version__
 
@@ -165,7 +166,10 @@ def finish_study(
         ref_rows = position_reference_rows(rows, reference_for(cases[0].case.model)[1])
         if ref_rows:
             md = sdir / "positions_vs_reference.md"
-            write_text(md, position_reference_markdown(ref_rows, cases[0].case.model))
+            reached = (cases[0].summary or {}).get("time_reached_s")
+            write_text(
+                md, position_reference_markdown(ref_rows, cases[0].case.model, reached)
+            )
             files.append(md)
     return StudyResult(study, sdir, cases, tuple(rows), tuple(files))
 
@@ -207,17 +211,20 @@ def _num(value: Any, fmt: str = ".2f") -> str:
     return "—" if value is None else format(value, fmt)
 
 
-def position_reference_markdown(rows: Sequence[dict[str, Any]], model: BHAModel) -> str:
+def position_reference_markdown(
+    rows: Sequence[dict[str, Any]], model: BHAModel, duration_s: float | None = None
+) -> str:
     """The position study beside its reference table (:func:`bhadyn.model.reference_for` of
-    ``model``), as Markdown: ranges in mm, their ratios, and the states."""
+    ``model``), as Markdown: ranges in mm, their ratios, and the states; ``duration_s`` is
+    the simulated time the run reached (s; None: the model's)."""
     m = model
     lines = [
         "# Measuring-position study beside the reference (Li et al. 2020; docs/model.md)",
         "",
         f"Computed by bhadyn {__version__}: model `{m.name}`, {m.operation.rpm:g} r/min, "
         f"WOB {m.operation.wob:g} N, μ {m.wellbore.friction:g}, {m.n_elements} elements, "
-        f"{value_label(m.solver.revolutions)} revolutions after a {m.operation.ramp_time:g} s ramp "
-        f"({value_label(m.window.transient_revolutions)} discarded), {m.solver.step_rule()}.",
+        f"{run_length(m, duration_s)} ({value_label(m.window.transient_revolutions)} "
+        f"discarded), {m.solver.step_rule()}.",
         f"Reference: {REFERENCE_SOURCES[reference_for(m)[0]]}, Li, Huang, Ni, Yu, Jiang, "
         "Energies 2020, 13, 925. Lateral displacement = peak-to-peak range over the steady "
         "window, from "

@@ -40,6 +40,7 @@ from bhadyn.model import (
 )
 from bhadyn.physics import wall_contact
 from bhadyn.plot import SeriesData
+from bhadyn.solve import duration_of
 from bhadyn.studies.job import RESULT, SUMMARY
 from bhadyn.studies.plan import resolved_value
 from bhadyn.studies.store import read_json
@@ -56,6 +57,7 @@ __all__ = [
     "position_series",
     "read_provenance",
     "record_provenance",
+    "run_length",
     "sha256_of",
     "string_series",
     "verdict_reasons",
@@ -63,6 +65,21 @@ __all__ = [
 
 #: How a folder's results were made: the command and the model as given (JSON).
 PROVENANCE = "provenance.json"
+
+
+def run_length(model: BHAModel, duration_s: float | None = None) -> str:
+    """How long a run of ``model`` is, as text: the simulated time (s) and the revolutions
+    after the ramp (the speed ramps up from rest over ``operation.ramp_time``).
+
+    ``duration_s`` is the time the run reached (``summary.json``'s ``time_reached_s``); None
+    takes what the model asks for (``solver.duration``, else ``solver.revolutions``)."""
+    t = duration_of(model) if duration_s is None else float(duration_s)
+    ramp, rpm = model.operation.ramp_time, model.operation.rpm
+    if rpm <= 0:
+        return f"{t:.4g} s simulated, the string not turning"
+    turns = f"{max(t - ramp, 0.0) * rpm / 60.0:.4g}"
+    noun = "revolution" if turns == "1" else "revolutions"
+    return f"{t:.4g} s simulated, {turns} {noun} after a {ramp:g} s ramp"
 
 
 def sha256_of(path: Path) -> str:
