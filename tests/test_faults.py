@@ -163,7 +163,7 @@ def test_an_error_before_the_first_step_is_the_runs_status(
     def broken(*args: Any, **kwargs: Any) -> Any:
         raise ArithmeticError("the mesh is broken")
 
-    monkeypatch.setattr(job_module, "simulate", broken)
+    monkeypatch.setattr(job_module, "record_run", broken)
     res = CliRunner().invoke(app, ["run", "--out", str(tmp_path)])
     assert res.exit_code == 1, res.output
     summary = json.loads((tmp_path / "summary.json").read_text())

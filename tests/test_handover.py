@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from bhadyn.model import load_model
-from bhadyn.solve import simulate
+from bhadyn.solve import RunRecord, record_run, simulate
 from bhadyn.studies import handover
 
 
@@ -65,3 +65,23 @@ def test_an_interrupted_pack_leaves_nothing_in_shared_memory(sol, monkeypatch):
         handover.pack(sol)
     after = set(handover.SHARED_MEMORY.iterdir()) if handover.SHARED_MEMORY.is_dir() else set()
     assert after == before
+
+
+def test_a_streamed_runs_record_goes_through_shared_memory_too(tmp_path, monkeypatch):
+    """The record of a streamed run (the paths at the measuring positions) is handed over
+    like a solution: its growing arrays in the file, the same record out."""
+    model = load_model("lab-rig", ["numerics.elements=12", "operation.rpm=300"])
+    rec = record_run(model, tmp_path / "nodes.bin", duration=0.1)
+    monkeypatch.setattr(handover, "MARGIN", 0)
+    data, path = handover.pack(rec, "extra")
+    if handover.SHARED_MEMORY.is_dir():
+        assert path is not None  # the growing arrays are in the file, not the pickle
+        assert path.stat().st_size == sum(
+            getattr(rec, name).nbytes for name in ("t", "x", "y", "contact_force")
+        )
+    back, extra = handover.unpack(data)
+    assert extra == "extra" and type(back) is RunRecord
+    for name in ("s", "t", "x", "y", "contact_force", "clearance", "positions", "nodes"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(rec, name))
+    assert back.nodes_file == rec.nodes_file and back.status == rec.status
+    assert path is None or not path.exists()

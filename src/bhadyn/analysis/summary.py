@@ -32,11 +32,11 @@ from numpy.typing import NDArray
 
 from bhadyn.analysis.classify import classify
 from bhadyn.analysis.metrics import MIN_SAMPLES, trajectory_metrics
-from bhadyn.model import nearest_node
+from bhadyn.solve import RunRecord
 
 if TYPE_CHECKING:
     from bhadyn.model import BHAModel
-    from bhadyn.solve import Solution
+    from bhadyn.solve import Recorded
 
 __all__ = [
     "MIN_STEADY_REVOLUTIONS",
@@ -84,7 +84,7 @@ def steady_start(model: BHAModel) -> float:
     return start
 
 
-def transient_time(sol: Solution) -> float:
+def transient_time(sol: Recorded) -> float:
     """Time discarded from the start of a run, s: :func:`steady_start` of its model.
 
     Not capped: for a run shorter than this the steady window is empty (see
@@ -196,7 +196,7 @@ def _samples_from(t: NDArray[np.float64], start: float) -> int:
     return int(np.count_nonzero((t - t[0]) >= start))
 
 
-def windows(sol: Solution) -> dict[str, Any]:
+def windows(sol: Recorded) -> dict[str, Any]:
     """The two windows of a run, as ``summary.json["window"]`` states them.
 
     ``steady``: ``start_s``, ``end_s``, ``duration_s``, ``revolutions``, ``samples``,
@@ -271,8 +271,16 @@ def _measure(
     }
 
 
+def _well_formed(sol: Recorded) -> bool:
+    """Whether the recorded fields have the shapes a summary reads: paths (n_out, n_pos) of a
+    record, node fields (n_out, n_node, 6) of a solution."""
+    if isinstance(sol, RunRecord):
+        return np.ndim(sol.x) == 2
+    return np.ndim(sol.u) == 3
+
+
 def position_summary(
-    sol: Solution, s: float, window: dict[str, Any] | None = None
+    sol: Recorded, s: float, window: dict[str, Any] | None = None
 ) -> dict[str, Any]:
     """Metrics and motion state of the centre at ``s`` m from the bit, over both windows.
 
@@ -282,21 +290,23 @@ def position_summary(
     then ``note`` says why unless the steady window's own note does (``note`` is None
     otherwise).
     ``window`` is :func:`windows` of ``sol`` (computed when not given); this function does
-    not warn, :func:`summarize` does.
+    not warn, :func:`summarize` does. ``sol`` is a :class:`~bhadyn.solve.Solution` or the
+    :class:`~bhadyn.solve.RunRecord` of a streamed run (``s`` one of its measuring
+    positions): the same run gives the same numbers either way.
     """
     window = window if window is not None else windows(sol)
     out: dict[str, Any] = {"s_m": float(s), "clearance_mm": None}
     out.update(_absent())
     out["whole_run"] = _absent()
     out["note"] = None
-    if sol.s.size == 0 or sol.t.size < MIN_SAMPLES or np.ndim(sol.u) != 3:
+    if sol.s.size == 0 or sol.t.size < MIN_SAMPLES or not _well_formed(sol):
         out["note"] = (
             f"the run stored {sol.t.size} output sample(s) (status {sol.status.name}); at "
             f"least {MIN_SAMPLES} are needed to measure"
         )
         return out
-    node = nearest_node(sol.s, s)
-    clearance = float(sol.clearance[node])
+    track = sol.track(s)
+    clearance = track.clearance
     out["clearance_mm"] = clearance * 1e3
     if clearance <= 0:
         out["note"] = (
@@ -304,9 +314,9 @@ def position_summary(
             "nothing moves to measure"
         )
         return out
-    t, x, y = sol.trajectory(s)
+    t, x, y = track.t, track.x, track.y
     rpm = max(sol.model.operation.rpm, 1e-9)
-    contact = sol.contact_force[:, node] > 0
+    contact = track.contact_force > 0
     t0 = float(t[0])
     out["whole_run"] = _measure(
         t, x, y, clearance=clearance, rpm=rpm, transient=0.0, contact=contact
@@ -320,7 +330,7 @@ def position_summary(
     return out
 
 
-def summarize(sol: Solution) -> dict[str, Any]:
+def summarize(sol: Recorded) -> dict[str, Any]:
     """``summary.json``: per-position metrics over both windows, the windows, the run's facts.
 
     Warns (:class:`bhadyn.BhadynWarning`) when the steady window of a completed run is too

@@ -8,6 +8,7 @@ from __future__ import annotations
 from bhadyn.io.files import (
     FIGURE_SUFFIXES,
     LOCK_FILE,
+    TEMP_PREFIX,
     FolderBusyError,
     OutputPathError,
     atomic_path,
@@ -23,8 +24,10 @@ from bhadyn.io.results import (
     ResultFileError,
     load_result,
     position_is_stored,
+    save_record,
     save_result,
     stored_nodes,
+    stream_layout,
     to_dataset,
 )
 from bhadyn.io.trajectory_csv import ORBIT_LIMIT, orbit_problem, read_trajectory_csv
@@ -34,6 +37,7 @@ __all__ = [
     "FIGURE_SUFFIXES",
     "LOCK_FILE",
     "ORBIT_LIMIT",
+    "TEMP_PREFIX",
     "FolderBusyError",
     "OutputPathError",
     "ResultFileError",
@@ -48,8 +52,10 @@ __all__ = [
     "read_trajectory_csv",
     "result_problem",
     "save_figure",
+    "save_record",
     "save_result",
     "stored_nodes",
+    "stream_layout",
     "to_dataset",
     "write_bytes",
     "write_text",

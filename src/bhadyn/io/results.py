@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from bhadyn.fe import interpolate_lateral
 from bhadyn.model import BHAModel, build_mesh, nearest_node
-from bhadyn.solve import Solution
+from bhadyn.solve import NodeStream, Recorded, RunRecord, Solution, Track, stream_dtype
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -40,8 +40,10 @@ __all__ = [
     "interpolate_lateral",
     "load_result",
     "position_is_stored",
+    "save_record",
     "save_result",
     "stored_nodes",
+    "stream_layout",
     "to_dataset",
 ]
 
@@ -118,70 +120,91 @@ def _node_fields(sol: Solution) -> tuple[FloatArray, FloatArray, FloatArray]:
 def to_dataset(sol: Solution) -> xr.Dataset:
     """The solution as an ``xarray.Dataset`` with coordinates, units and provenance (SI,
     CF-style ``units`` attributes), storing the nodes and precision of ``sol.model.output``."""
+    u, v, fc = _node_fields(sol)
+    tracks = []
+    for pos in sol.model.numerics.measuring_positions:
+        x, y = interpolate_lateral(sol.s, u, float(pos))
+        node = nearest_node(sol.s, float(pos))
+        tracks.append(Track(sol.t, x, y, fc[:, node], float(sol.clearance[node])))
+    keep = stored_nodes(sol.model, sol.s)
+    return _dataset(sol, tracks, keep, (u[:, keep], v[:, keep], fc[:, keep]))
+
+
+def _velocity_type(model: BHAModel) -> type[np.floating[Any]]:
+    """The floating type of the velocities and the measuring positions' series in a file."""
+    return np.float64 if model.output.precision == "double" else np.float32
+
+
+def stream_layout(model: BHAModel) -> tuple[IntArray, type[np.floating[Any]]]:
+    """What a streamed run of ``model`` sends to its node stream for :func:`save_record`: the
+    mesh nodes that ``result.nc`` keeps (:func:`stored_nodes`) and the floating type of
+    their velocities in it."""
+    return stored_nodes(model, build_mesh(model).s), _velocity_type(model)
+
+
+#: (name, dimensions, attributes) of the node fields, in the order of the file.
+_NODE_FIELDS: tuple[tuple[str, tuple[str, ...], dict[str, str]], ...] = (
+    (
+        "u",
+        ("time", "node", "dof"),
+        {"long_name": "node displacements and rotations (θz total: drive and twist)"},
+    ),
+    ("v", ("time", "node", "dof"), {"long_name": "node velocities"}),
+    ("contact_force", ("time", "node"), {"units": "N"}),
+)
+
+
+def _dataset(
+    sol: Recorded,
+    tracks: list[Track],
+    keep: IntArray,
+    node_fields: tuple[FloatArray, FloatArray, FloatArray] | None,
+) -> xr.Dataset:
+    """The dataset of a run: the measuring positions' series from ``tracks`` (one per
+    position), the nodes ``keep`` of the mesh ``sol.s``, and their fields (u, v, wall force;
+    left out when None, to be appended by :func:`_append_node_fields`)."""
     import xarray as xr
 
     from bhadyn.model import dump_toml
     from bhadyn.version import __version__
 
     model = sol.model
-    u, v, fc = _node_fields(sol)
     meas = np.asarray(model.numerics.measuring_positions, dtype=float)
-    shape = (sol.t.size, meas.size)
-    xs, ys, gaps, fcs = [], [], [], []
-    for pos in meas:
-        x, y = interpolate_lateral(sol.s, u, float(pos))
-        node = nearest_node(sol.s, float(pos))
-        xs.append(x)
-        ys.append(y)
-        gaps.append(np.hypot(x, y) - sol.clearance[node])
-        fcs.append(fc[:, node])
+    n_t = sol.t.size
+    shape = (n_t, meas.size)
 
     def per_position(values: list[FloatArray]) -> FloatArray:
-        return np.array(values, dtype=float).reshape(meas.size, sol.t.size).T.reshape(shape)
+        return np.array(values, dtype=float).reshape(meas.size, n_t).T.reshape(shape)
 
-    x_m, y_m = per_position(xs), per_position(ys)
-    real = np.float64 if model.output.precision == "double" else np.float32
-    keep = stored_nodes(model, sol.s)
-    ds = xr.Dataset(
-        {
-            "u": (
-                ("time", "node", "dof"),
-                u[:, keep],
-                {"long_name": "node displacements and rotations (θz total: drive and twist)"},
-            ),
-            "v": (
-                ("time", "node", "dof"),
-                v[:, keep].astype(real),
-                {"long_name": "node velocities"},
-            ),
-            "contact_force": (("time", "node"), fc[:, keep], {"units": "N"}),
-            "clearance": (("node",), sol.clearance[keep], {"units": "m"}),
-            "x": (
-                ("time", "position"),
-                x_m.astype(real),
-                {"units": "m", "long_name": "centre x (right)"},
-            ),
-            "y": (
-                ("time", "position"),
-                y_m.astype(real),
-                {"units": "m", "long_name": "centre y (high side)"},
-            ),
-            "radial_gap": (
-                ("time", "position"),
-                per_position(gaps).astype(real),
-                {"units": "m", "long_name": "r - clearance (positive: pressed into the wall)"},
-            ),
-            "position_contact_force": (
-                ("time", "position"),
-                per_position(fcs).astype(real),
-                {"units": "N"},
-            ),
-            "whirl_angle": (
-                ("time", "position"),
-                (np.unwrap(np.arctan2(y_m, x_m), axis=0) if sol.t.size else x_m).astype(real),
-                {"units": "rad", "long_name": "polar angle of the centre, unwrapped"},
-            ),
-        },
+    x_m, y_m = per_position([k.x for k in tracks]), per_position([k.y for k in tracks])
+    gaps = per_position([np.hypot(k.x, k.y) - k.clearance for k in tracks])
+    real = _velocity_type(model)
+    data: dict[str, Any] = {}
+    if node_fields is not None:
+        u, v, fc = node_fields
+        for (name, dims, attrs), values in zip(_NODE_FIELDS, (u, v.astype(real), fc), strict=True):
+            data[name] = (dims, values, dict(attrs))
+    data["clearance"] = (("node",), sol.clearance[keep], {"units": "m"})
+    centre = ("time", "position")
+    data["x"] = (centre, x_m.astype(real), {"units": "m", "long_name": "centre x (right)"})
+    data["y"] = (centre, y_m.astype(real), {"units": "m", "long_name": "centre y (high side)"})
+    data["radial_gap"] = (
+        ("time", "position"),
+        gaps.astype(real),
+        {"units": "m", "long_name": "r - clearance (positive: pressed into the wall)"},
+    )
+    data["position_contact_force"] = (
+        ("time", "position"),
+        per_position([k.contact_force for k in tracks]).astype(real),
+        {"units": "N"},
+    )
+    data["whirl_angle"] = (
+        ("time", "position"),
+        (np.unwrap(np.arctan2(y_m, x_m), axis=0) if n_t else x_m).astype(real),
+        {"units": "rad", "long_name": "polar angle of the centre, unwrapped"},
+    )
+    return xr.Dataset(
+        data,
         coords={
             "time": ("time", np.asarray(sol.t, dtype=float), {"units": "s"}),
             "node": ("node", keep, {"long_name": "node number in the run's mesh"}),
@@ -206,7 +229,6 @@ def to_dataset(sol: Solution) -> xr.Dataset:
             "(docs/model.md, conventions)",
         },
     )
-    return ds
 
 
 def save_result(sol: Solution, path: str | Path) -> Path:
@@ -220,6 +242,77 @@ def save_result(sol: Solution, path: str | Path) -> Path:
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
     return path
+
+
+#: Output times per chunk of a streamed node field in the file, and per block read from the
+#: node stream (a whole number of chunks: each chunk is compressed once).
+STREAM_CHUNK = 1024
+STREAM_BLOCK = 16 * STREAM_CHUNK
+
+
+def save_record(rec: RunRecord, path: str | Path) -> Path:
+    """Write the streamed run ``rec`` to NetCDF at ``path``, atomically: the same variables,
+    attributes and numbers as :func:`save_result` of the run's :class:`Solution`, the node
+    fields copied from its node stream (``rec.nodes_file``, laid out by
+    :func:`stream_layout`) a block at a time, so that memory holds one block of them, not
+    the run. Returns the path written.
+
+    Raises
+    ------
+    ValueError
+        When ``rec`` has no node stream, or one of other nodes than the file keeps.
+    """
+    from bhadyn.io.files import atomic_path
+
+    path = Path(path)
+    keep, real = stream_layout(rec.model)
+    if rec.nodes_file is None or not np.array_equal(rec.nodes, keep):
+        what = "no node fields" if rec.nodes_file is None else "other nodes"
+        raise ValueError(f"{path}: the run streamed {what} than result.nc keeps ({keep.tolist()})")
+    tracks = [rec.track(float(p)) for p in rec.positions]
+    ds = _dataset(rec, tracks, keep, None)
+    encoding = {name: dict(COMPRESSION) for name, var in ds.data_vars.items() if var.size > 0}
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
+        _append_node_fields(tmp, rec, stream_dtype(keep.size, real), real)
+    return path
+
+
+def _append_node_fields(
+    target: Path, rec: RunRecord, dtype: np.dtype[Any], real: type[np.floating[Any]]
+) -> None:
+    """Add u, v and the wall force of the kept nodes to the NetCDF file ``target`` (written by
+    xarray without them) from ``rec``'s node stream, as xarray would have written them
+    (compressed, checksummed, NaN fill values, the ``coordinates`` they name)."""
+    import h5netcdf
+
+    n_t, n_keep = rec.t.size, rec.nodes.size
+    assert rec.nodes_file is not None
+    with h5netcdf.File(target, "a") as f:
+        variables = []
+        for name, dims, attrs in _NODE_FIELDS:
+            kind = real if name == "v" else np.float64
+            shape = (min(n_t, STREAM_CHUNK), n_keep, len(DOF_NAMES))[: len(dims)]
+            options: dict[str, Any] = {}
+            if n_t * n_keep > 0:  # as COMPRESSION: shuffle, zlib level 4, Fletcher-32
+                options = {"chunks": shape, "compression": "gzip", "compression_opts": 4}
+                options.update(shuffle=True, fletcher32=True)
+            var = f.create_variable(name, dims, kind, fillvalue=kind(np.nan), **options)
+            var.attrs.update(attrs)
+            var.attrs["coordinates"] = "dof_units s" if "dof" in dims else "s"
+            variables.append(var)
+        if "coordinates" in f.attrs:  # xarray put dof_units there for want of a variable
+            del f.attrs["coordinates"]
+        row = 0
+        for block in NodeStream.blocks(rec.nodes_file, dtype, STREAM_BLOCK):
+            n = min(block.size, n_t - row)
+            for var, field in zip(variables, ("u", "v", "contact_force"), strict=True):
+                var[row : row + n] = block[field][:n]
+            row += n
+        if row != n_t:
+            raise ValueError(
+                f"{rec.nodes_file}: the node stream holds {row} output times, the run {n_t}"
+            )
 
 
 def _open(path: Path) -> xr.Dataset:

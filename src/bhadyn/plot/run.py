@@ -3,6 +3,12 @@ time series. Each function returns a matplotlib ``Figure``; nothing is shown.
 
 Lateral views follow docs/model.md, conventions: seen from the surface looking downhole, x
 right, y up; plotted lengths in mm, positions from the bit in m, times in s.
+
+A curve of more than :data:`FIGURE_POINTS` samples (a run of hours) is thinned before it is
+drawn, by the rules of :mod:`bhadyn.plot.decimate` (a path keeps every k-th sample and its
+extremes, a time series the extremes of each bucket): the picture is the same, and drawing it
+costs memory and time bounded by the figure instead of by the run. Shorter curves are drawn
+whole.
 """
 
 from __future__ import annotations
@@ -12,17 +18,33 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from bhadyn.analysis import windows
-from bhadyn.model import nearest_node
 from bhadyn.plot.base import clearance_circle, fixed_margins, new_figure
+from bhadyn.plot.decimate import envelope_indices, path_indices
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
     from numpy.typing import NDArray
 
-    from bhadyn.solve import Solution
+    from bhadyn.solve import Recorded
 
-__all__ = ["plot_timeseries", "plot_trajectories", "plot_trajectory_panel", "window_text"]
+__all__ = [
+    "FIGURE_POINTS",
+    "plot_timeseries",
+    "plot_trajectories",
+    "plot_trajectory_panel",
+    "window_text",
+]
+
+#: Most samples a figure draws of one curve (a run of 40 s at the default 2 ms output
+#: interval); longer curves are thinned (module docstring).
+FIGURE_POINTS = 20_000
+
+
+def _path(x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.int64]:
+    """The samples of the path (x, y) a figure draws: all, or at most about
+    :data:`FIGURE_POINTS` of them with the extremes of x and y."""
+    return path_indices([x, y], FIGURE_POINTS)
 
 
 def plot_trajectory_panel(
@@ -45,10 +67,13 @@ def plot_trajectory_panel(
     keep = t >= t0
     clearance_circle(ax, c_mm)
     if whole_run:
-        ax.plot(x * 1e3, y * 1e3, "-", color="0.6", lw=0.5, alpha=0.6)
-    ax.plot(x[keep] * 1e3, y[keep] * 1e3, "C0-", lw=0.7)
+        drawn = _path(x, y)
+        ax.plot(x[drawn] * 1e3, y[drawn] * 1e3, "-", color="0.6", lw=0.5, alpha=0.6)
+    xs, ys = x[keep], y[keep]
+    drawn = _path(xs, ys)
+    ax.plot(xs[drawn] * 1e3, ys[drawn] * 1e3, "C0-", lw=0.7)
     if np.any(keep):
-        ax.plot(x[keep][-1] * 1e3, y[keep][-1] * 1e3, "C3o", ms=3)
+        ax.plot(xs[-1] * 1e3, ys[-1] * 1e3, "C3o", ms=3)
     ax.set_title(title, fontsize=9)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
@@ -72,7 +97,7 @@ def window_text(window: dict[str, Any]) -> str:
 
 
 def plot_trajectories(
-    sol: Solution, summary: dict[str, Any] | None = None, *, whole_run: bool = True
+    sol: Recorded, summary: dict[str, Any] | None = None, *, whole_run: bool = True
 ) -> Figure:
     """One panel per measuring position: the centre's path inside the clearance circle, seen
     from the surface looking downhole (docs/model.md, conventions), over the steady window (after
@@ -90,8 +115,7 @@ def plot_trajectories(
     t0 = window["steady"]["start_s"]
     per = {p["s_m"]: p for p in (summary or {}).get("positions", [])}
     for ax, s in zip(axes, positions, strict=False):
-        t, x, y = sol.trajectory(float(s))
-        node = nearest_node(sol.s, float(s))
+        track = sol.track(float(s))
         info = per.get(float(s), {})
         whole = info.get("whole_run") or {}
         title = f"{s:g} m from the bit"
@@ -104,7 +128,7 @@ def plot_trajectories(
         if whole_run and whole.get("x_range_mm") is not None:
             title += f"\nwhole run: X {_mm(whole['x_range_mm'])}, Y {_mm(whole['y_range_mm'])} mm"
         plot_trajectory_panel(
-            ax, t, x, y, float(sol.clearance[node]) * 1e3, t0, title, whole_run=whole_run
+            ax, track.t, track.x, track.y, track.clearance * 1e3, t0, title, whole_run=whole_run
         )
     for ax in axes[len(positions) :]:
         ax.set_visible(False)
@@ -127,17 +151,19 @@ def plot_trajectories(
     return fig
 
 
-def plot_timeseries(sol: Solution) -> Figure:
+def plot_timeseries(sol: Recorded) -> Figure:
     """x(t) and y(t) at each measuring position (mm), from rest (t = 0) to the end of the run;
-    the discarded start-up transient (before the steady window) is shaded."""
+    the discarded start-up transient (before the steady window) is shaded. ``sol`` is a
+    solution or a streamed run's record."""
     positions = list(sol.model.numerics.measuring_positions)
     fig = new_figure(figsize=(10, 5.5))
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     fixed_margins(fig, left=0.75, right=0.2, top=0.35, bottom=0.55, hspace=0.15)
     for i, s in enumerate(positions):
         t, x, y = sol.trajectory(float(s))
-        ax1.plot(t, x * 1e3, f"C{i}-", lw=0.8, label=f"{s:g} m")
-        ax2.plot(t, y * 1e3, f"C{i}-", lw=0.8)
+        ix, iy = (envelope_indices(a, FIGURE_POINTS // 2) for a in (x, y))
+        ax1.plot(t[ix], x[ix] * 1e3, f"C{i}-", lw=0.8, label=f"{s:g} m")
+        ax2.plot(t[iy], y[iy] * 1e3, f"C{i}-", lw=0.8)
     window = windows(sol)
     st = window["steady"]
     t_end = st["end_s"]

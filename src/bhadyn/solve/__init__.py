@@ -11,10 +11,18 @@ from bhadyn.solve.modal import ModalResult, solve_modes, whirl_stability
 from bhadyn.solve.statics import SolverError, StaticResult, contact_intervals, solve_static
 from bhadyn.solve.transient.control import StepPolicy
 from bhadyn.solve.transient.drive import Drive
-from bhadyn.solve.transient.engine import TransientSettings, duration_of, simulate
+from bhadyn.solve.transient.engine import TransientSettings, duration_of, record_run, simulate
 from bhadyn.solve.transient.newton import NewtonPolicy
+from bhadyn.solve.transient.output import NodeStream, stream_dtype
 from bhadyn.solve.transient.scheme import GeneralizedAlpha, integrator
-from bhadyn.solve.transient.solution import SimulationError, Solution, Status
+from bhadyn.solve.transient.solution import (
+    Recorded,
+    RunRecord,
+    SimulationError,
+    Solution,
+    Status,
+    Track,
+)
 from bhadyn.solve.transient.stats import Stats
 from bhadyn.solve.wall_algebra import is_definite
 
@@ -24,6 +32,9 @@ __all__ = [
     "GeneralizedAlpha",
     "ModalResult",
     "NewtonPolicy",
+    "NodeStream",
+    "Recorded",
+    "RunRecord",
     "SectionBuckling",
     "SimulationError",
     "Solution",
@@ -32,14 +43,17 @@ __all__ = [
     "Stats",
     "Status",
     "StepPolicy",
+    "Track",
     "TransientSettings",
     "buckling_analysis",
     "contact_intervals",
     "duration_of",
     "integrator",
     "is_definite",
+    "record_run",
     "simulate",
     "solve_modes",
     "solve_static",
+    "stream_dtype",
     "whirl_stability",
 ]

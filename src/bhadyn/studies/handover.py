@@ -1,11 +1,12 @@
-"""Handing a solution to another process on this machine: its large arrays through a file in
+"""Handing a run to another process on this machine: its large arrays through a file in
 shared memory, the rest as a pickle.
 
-A pipe moves the default run's 52 MB of node fields at about 0.3-0.4 GB/s on a small
-machine (0.13-0.16 s, plus pickling and unpickling them); writing them into a file in
-``/dev/shm`` costs a memory copy, and the other process maps the file instead of reading it.
-Where there is no such folder, or not room enough in it, the arrays travel in the pickle:
-the receiver cannot tell the difference.
+A pipe moves arrays at about 0.3-0.4 GB/s on a small machine (a :class:`~bhadyn.solve.Solution`
+of the default run holds 52 MB of node fields: 0.13-0.16 s, plus pickling and unpickling
+them; the :class:`~bhadyn.solve.RunRecord` of an hour's run 190 MB of paths); writing them into
+a file in ``/dev/shm`` costs a memory copy, and the other process maps the file instead of
+reading it. Where there is no such folder, or not room enough in it, the arrays travel in the
+pickle: the receiver cannot tell the difference.
 """
 
 from __future__ import annotations
@@ -23,35 +24,40 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bhadyn.io.files import TEMP_PREFIX
-from bhadyn.solve import Solution
+from bhadyn.solve import RunRecord, Solution
 
 __all__ = ["SHARED_MEMORY", "pack", "unpack"]
 
 #: The shared-memory folder the arrays go through (tmpfs on Linux).
 SHARED_MEMORY = Path("/dev/shm")
-#: The solution's fields that go through the file (the node fields; the rest is small).
-LARGE = ("u", "v", "contact_force")
+#: The fields of each kind of run that go through the file (those that grow with the run; the
+#: rest is small).
+LARGE: dict[type, tuple[str, ...]] = {
+    Solution: ("u", "v", "contact_force"),
+    RunRecord: ("t", "x", "y", "contact_force"),
+}
 #: Room to leave free in the shared-memory folder, bytes.
 MARGIN = 64 * 2**20
 
 
-def pack(sol: Solution, extra: Any = None) -> tuple[bytes, Path | None]:
+def pack(sol: Solution | RunRecord, extra: Any = None) -> tuple[bytes, Path | None]:
     """``(sol, extra)`` as bytes for :func:`unpack`, and the shared-memory file that holds
     the large arrays (None when they are in the bytes). The receiver removes the file once it
     has mapped it; the sender removes it too when the receiver may not have (``unlink``
     with ``missing_ok``)."""
-    arrays = [np.ascontiguousarray(getattr(sol, name)) for name in LARGE]
+    large = LARGE[type(sol)]
+    arrays = [np.ascontiguousarray(getattr(sol, name)) for name in large]
     size = sum(a.nbytes for a in arrays)
     path = _write(arrays, size) if size > 0 else None
     if path is None:
         return pickle.dumps((sol, None, (), extra), protocol=pickle.HIGHEST_PROTOCOL), None
     try:
         layout, offset = [], 0
-        for name, a in zip(LARGE, arrays, strict=True):
+        for name, a in zip(large, arrays, strict=True):
             layout.append((name, a.dtype.str, a.shape, offset))
             offset += a.nbytes
-        empty = np.zeros(0)
-        light = replace(sol, u=empty, v=empty, contact_force=empty)
+        emptied: dict[str, Any] = dict.fromkeys(large, np.zeros(0))
+        light = replace(sol, **emptied)
         data = (light, str(path), tuple(layout), extra)
         return pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL), path
     except BaseException:
@@ -59,9 +65,10 @@ def pack(sol: Solution, extra: Any = None) -> tuple[bytes, Path | None]:
         raise
 
 
-def unpack(data: bytes) -> tuple[Solution, Any]:
-    """The solution and the extra of :func:`pack`'s bytes; maps (then removes) its
-    shared-memory file. The mapped arrays are read-only."""
+def unpack(data: bytes) -> tuple[Any, Any]:
+    """The run (:class:`~bhadyn.solve.Solution` or :class:`~bhadyn.solve.RunRecord`) and the
+    extra of :func:`pack`'s bytes; maps (then removes) its shared-memory file. The mapped
+    arrays are read-only."""
     sol, name, layout, extra = pickle.loads(data)
     if name is None:
         return sol, extra

@@ -10,11 +10,17 @@ every file is written atomically. A run that stops early (interrupted by ``stop`
 step, a failed initial static solve, or an error before the first step) still writes
 ``model.toml``, ``summary.json`` with its status, message and the time reached, and whatever
 data exists (``result.nc`` and the figures when there are stored states).
+
+The run's memory is bounded by what it keeps, not by how long it runs
+(:func:`bhadyn.solve.record_run`): the node fields that ``result.nc`` keeps go to a temporary
+file in the folder as the run goes, and ``result.nc`` is written from it after the solve
+(:func:`bhadyn.io.save_record`); the temporary file is removed however the job ends.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import traceback
 from collections.abc import Callable
 from contextlib import nullcontext
@@ -23,9 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from bhadyn.io import folder_lock, write_text
+from bhadyn.io import TEMP_PREFIX, folder_lock, stream_layout, write_text
 from bhadyn.model import BHAModel, dump_toml
-from bhadyn.solve import Solution, Status, duration_of, simulate
+from bhadyn.solve import RunRecord, Status, duration_of, record_run
 from bhadyn.studies.run_output import FIGURES, RESULT, SUMMARY, OutputWorkers, write_outputs
 
 __all__ = ["FIGURES", "OUTPUTS", "RESULT", "SUMMARY", "is_complete", "run_job"]
@@ -76,30 +82,57 @@ def run_job(
         for name in OUTPUTS:  # an earlier run's files must not sit beside this run's
             (out / name).unlink(missing_ok=True)
         write_text(out / "model.toml", dump_toml(model))
+        stream = out / f"{TEMP_PREFIX}{os.getpid()}-nodes.bin" if result else None
         try:
-            sol = simulate(model, duration=duration, callback=callback, stop=stop)
-        except Exception as exc:  # noqa: BLE001 - kept as the run's status, with its cause
-            sol = _failed(model, exc)
-        if workers is not None:
-            summary = workers.write(sol, out, t_end, figures=figures, result=result)
-        else:
-            summary = write_outputs(sol, out, t_end, figures=figures, result=result)
+            rec = _record(model, stream, duration, callback, stop)
+            if workers is not None:
+                summary = workers.write(rec, out, t_end, figures=figures, result=result)
+            else:
+                summary = write_outputs(rec, out, t_end, figures=figures, result=result)
+        finally:
+            if stream is not None:
+                stream.unlink(missing_ok=True)
     return summary
 
 
-def _failed(model: BHAModel, exc: Exception) -> Solution:
-    """An empty, failed solution of ``model`` saying what ``exc`` was and where it came from."""
+def _record(
+    model: BHAModel,
+    stream: Path | None,
+    duration: float | None,
+    callback: Callable[[float, float, int], bool | None] | None,
+    stop: Callable[[], bool] | None,
+) -> RunRecord:
+    """The run of ``model``, its kept node fields streamed to ``stream``; an error is kept
+    as the run's status, with its cause."""
+    try:
+        nodes, velocity = stream_layout(model)
+        return record_run(
+            model,
+            stream,
+            nodes=nodes,
+            velocity=velocity,
+            duration=duration,
+            callback=callback,
+            stop=stop,
+        )
+    except Exception as exc:  # noqa: BLE001 - kept as the run's status, with its cause
+        return _failed(model, exc)
+
+
+def _failed(model: BHAModel, exc: Exception) -> RunRecord:
+    """An empty, failed record of ``model`` saying what ``exc`` was and where it came from."""
     frames = traceback.extract_tb(exc.__traceback__)
     where = f" (in {Path(frames[-1].filename).name}, line {frames[-1].lineno})" if frames else ""
     empty = np.zeros(0)
-    return Solution(
+    return RunRecord(
         model=model,
         s=empty,
-        t=empty,
-        u=np.zeros((0, 0, 6)),
-        v=np.zeros((0, 0, 6)),
-        contact_force=np.zeros((0, 0)),
         clearance=empty,
+        t=empty,
+        positions=empty,
+        x=np.zeros((0, 0)),
+        y=np.zeros((0, 0)),
+        contact_force=np.zeros((0, 0)),
         status=Status.FAILED,
         message=f"the run failed before its first step: {type(exc).__name__}: {exc}{where}",
     )

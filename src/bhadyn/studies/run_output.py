@@ -5,10 +5,12 @@ A run's output costs mostly imports and first uses: xarray with h5netcdf (the re
 and matplotlib (the figures, its fonts) take about a second together, more than the writing
 itself. :class:`OutputWorkers` forks a worker before the solve, which imports those libraries
 and does one tiny piece of the work on the other core while the solver runs. After it, the
-solution goes to the worker (:mod:`bhadyn.studies.handover`: its 52 MB of node fields for the
-default run through a file in shared memory, the rest as a pickle), which forks once
-more: one half writes ``result.nc`` and draws the time series; the other waits for the
-summary, which the command computes and writes meanwhile, and draws the trajectories.
+run's record (:class:`~bhadyn.solve.RunRecord`: the paths at the measuring positions; the node
+fields are in the run's node stream, a file in the run folder) goes to the worker
+(:mod:`bhadyn.studies.handover`: the paths through a file in shared memory, the rest as a
+pickle), which forks once more: one half writes ``result.nc`` from the node stream
+(:func:`bhadyn.io.save_record`) and draws the time series; the other waits for the summary,
+which the command computes and writes meanwhile, and draws the trajectories.
 Where fork is not available (not Linux, or ``BHADYN_SERIAL_OUTPUT=1``), or a worker fails,
 :func:`write_outputs` (or the part that failed) runs in the calling process instead: the same
 files and the same summary either way.
@@ -31,10 +33,10 @@ from pathlib import Path
 from typing import Any
 
 from bhadyn.analysis import summarize
-from bhadyn.io import save_figure, save_result, write_text
+from bhadyn.io import save_figure, save_record, write_text
 from bhadyn.jsonable import json_ready
 from bhadyn.plot import plot_timeseries, plot_trajectories
-from bhadyn.solve import Solution
+from bhadyn.solve import RunRecord
 from bhadyn.studies.handover import pack, unpack
 
 __all__ = ["FIGURES", "RESULT", "SUMMARY", "OutputWorkers", "write_outputs"]
@@ -48,7 +50,7 @@ FIGURES = {"trajectories.png": 130, "timeseries.png": 110}
 _WARM = ("xarray", "h5netcdf", "matplotlib", "matplotlib.figure")
 
 
-def run_summary(sol: Solution, t_end: float) -> dict[str, Any]:
+def run_summary(sol: RunRecord, t_end: float) -> dict[str, Any]:
     """The contents of ``summary.json`` for ``sol``, a run asked for ``t_end`` s."""
     summary: dict[str, Any] = json_ready(summarize(sol))
     summary["duration_s"] = t_end
@@ -60,18 +62,18 @@ def write_summary(out: Path, summary: dict[str, Any]) -> None:
     write_text(out / SUMMARY, json.dumps(summary, indent=2) + "\n")
 
 
-def draw_figures(sol: Solution, summary: dict[str, Any], out: Path) -> str | None:
+def draw_figures(sol: RunRecord, summary: dict[str, Any], out: Path) -> str | None:
     """Write the two figures into ``out``; the error as text when drawing failed, else None."""
     return _draw(lambda: (_trajectories(sol, summary, out), _timeseries(sol, out)))
 
 
 def write_outputs(
-    sol: Solution, out: Path, t_end: float, *, figures: bool, result: bool
+    sol: RunRecord, out: Path, t_end: float, *, figures: bool, result: bool
 ) -> dict[str, Any]:
     """Summarise ``sol`` and write its files into ``out`` in this process; the summary."""
     summary = run_summary(sol, t_end)
     if result and sol.s.size:
-        save_result(sol, out / RESULT)
+        save_record(sol, out / RESULT)
     write_summary(out, summary)
     if figures and sol.t.size >= 2:
         error = draw_figures(sol, summary, out)
@@ -146,7 +148,7 @@ def _serve(
 
 
 def _figure_half(
-    conn: Connection, sol: Solution, out: Path, draw: bool, files_half: int
+    conn: Connection, sol: RunRecord, out: Path, draw: bool, files_half: int
 ) -> str | None:  # pragma: no cover - runs in the child
     """The trajectories, once the summary they show has come; the figure's error or None.
     When no summary comes (the command failed or stopped before it), the files half
@@ -160,11 +162,11 @@ def _figure_half(
 
 
 def _files_half(
-    conn: Connection, sol: Solution, out: Path, wanted: dict[str, bool], draw: bool
+    conn: Connection, sol: RunRecord, out: Path, wanted: dict[str, bool], draw: bool
 ) -> str | None:  # pragma: no cover - runs in the child
     """result.nc and the time series; the figure's error or None."""
     if wanted["result"] and sol.s.size:
-        save_result(sol, out / RESULT)
+        save_record(sol, out / RESULT)
     conn.send(("result", None))
     return _draw(lambda: _timeseries(sol, out)) if draw else None
 
@@ -186,12 +188,12 @@ def _send_failure(conn: Connection) -> None:  # pragma: no cover - runs in the c
         pass
 
 
-def _trajectories(sol: Solution, summary: dict[str, Any], out: Path) -> Path:
+def _trajectories(sol: RunRecord, summary: dict[str, Any], out: Path) -> Path:
     name = "trajectories.png"
     return save_figure(plot_trajectories(sol, summary), out / name, FIGURES[name])
 
 
-def _timeseries(sol: Solution, out: Path) -> Path:
+def _timeseries(sol: RunRecord, out: Path) -> Path:
     name = "timeseries.png"
     return save_figure(plot_timeseries(sol), out / name, FIGURES[name])
 
@@ -274,7 +276,7 @@ class OutputWorkers:
             pass
 
     def write(
-        self, sol: Solution, out: Path, t_end: float, *, figures: bool, result: bool
+        self, sol: RunRecord, out: Path, t_end: float, *, figures: bool, result: bool
     ) -> dict[str, Any]:
         """Summarise ``sol`` here and have the workers write its files into ``out``; the
         summary. A part a worker could not do is done here, so the files are the same either
@@ -292,7 +294,7 @@ class OutputWorkers:
                 shared.unlink(missing_ok=True)
 
     def _write(
-        self, job: bytes, sol: Solution, out: Path, t_end: float, *, figures: bool, result: bool
+        self, job: bytes, sol: RunRecord, out: Path, t_end: float, *, figures: bool, result: bool
     ) -> dict[str, Any]:
         a, b = self._conns["summary"], self._conns["files"]
         self._used = sent = _send(a, job)  # the worker forks: halves report on a and b
@@ -307,7 +309,7 @@ class OutputWorkers:
         errors: list[str] = []
         if got_b[0] != "result":  # the worker could not write result.nc: write it here
             if result and sol.s.size:
-                save_result(sol, out / RESULT)
+                save_record(sol, out / RESULT)
             if draw and (error := _draw(lambda: _timeseries(sol, out))):
                 errors.append(error)
         else:

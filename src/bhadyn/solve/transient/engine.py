@@ -31,6 +31,8 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,14 +45,15 @@ from bhadyn.solve.transient.control import StepController, StepPolicy, divergenc
 from bhadyn.solve.transient.drive import Drive
 from bhadyn.solve.transient.dynamics import Dynamics
 from bhadyn.solve.transient.newton import NewtonPolicy, NewtonStepper, Stepper
-from bhadyn.solve.transient.output import OutputPolicy, Recorder
+from bhadyn.solve.transient.output import NodeStream, OutputPolicy, Recorder, StreamRecorder
 from bhadyn.solve.transient.scheme import GeneralizedAlpha, State, integrator
-from bhadyn.solve.transient.solution import SimulationError, Solution, Status
+from bhadyn.solve.transient.solution import RunRecord, SimulationError, Solution, Status
 from bhadyn.solve.transient.stats import Counts, Stats
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 
-__all__ = ["TransientSettings", "duration_of", "simulate"]
+__all__ = ["TransientSettings", "duration_of", "record_run", "simulate"]
 
 
 def duration_of(model: BHAModel) -> float:
@@ -253,13 +256,80 @@ def simulate(
         scheme, newton, steps, output_interval, duration
     )
     drive = Drive(system.model.operation.rotary_speed, system.model.operation.ramp_time)
-    dyn, wall_start = Dynamics(system), time.perf_counter()
+    dyn = Dynamics(system)
     recorder = Recorder(system, dyn, drive, settings.expected_outputs)
+    status, message, stats = _integrate(
+        system, settings, (dyn, drive, recorder), (q0, v0, start_static), callback, stop
+    )
+    return _finish(recorder.solution(status, message, stats), raise_on_failure)
+
+
+def record_run(
+    model: BHAModel | System,
+    stream: str | Path | None,
+    *,
+    nodes: IntArray | None = None,
+    velocity: type[np.floating[Any]] = np.float64,
+    duration: float | None = None,
+    callback: Callable[[float, float, int], bool | None] | None = None,
+    stop: Callable[[], bool] | None = None,
+) -> RunRecord:
+    """Integrate like :func:`simulate` (from the static equilibrium, the model's solver
+    settings), keeping the memory bounded by what is kept rather than by the run's length:
+    the centre's path at the measuring positions in memory, the fields of the mesh nodes
+    ``nodes`` (default: all) streamed to the file ``stream`` as the run goes
+    (:class:`~bhadyn.solve.transient.output.NodeStream`, velocities in ``velocity``), or
+    dropped when ``stream`` is None. The paths are the same numbers as those of
+    :func:`simulate`'s solution.
+
+    Parameters
+    ----------
+    model : a model or an assembled system
+    stream : the file the node fields go to (created or replaced), or None
+    nodes : indices of the mesh nodes to stream, shape (n_kept,)
+    velocity : the floating type the velocities are streamed in
+    duration : simulated time, s (default: from ``model.solver``)
+    callback, stop : as for :func:`simulate`
+
+    Returns
+    -------
+    RunRecord
+        With ``status`` telling how it ended; the stream holds every recorded state (it is
+        closed). An exception leaves the stream file to the caller.
+    """
+    system = model if isinstance(model, System) else build_system(model)
+    settings = TransientSettings.of(system.model).overridden(duration=duration)
+    drive = Drive(system.model.operation.rotary_speed, system.model.operation.ramp_time)
+    dyn = Dynamics(system)
+    keep = np.arange(system.mesh.n_node, dtype=np.int64) if nodes is None else nodes
+    sink = None if stream is None else NodeStream(stream, keep.size, velocity)
+    recorder = StreamRecorder(system, dyn, drive, settings.expected_outputs, sink, keep)
     try:
-        state = settings.scheme.init(dyn, *_initial(system, q0, v0, start_static), drive)
+        status, message, stats = _integrate(
+            system, settings, (dyn, drive, recorder), (None, None, True), callback, stop
+        )
+        return recorder.run_record(status, message, stats)
+    finally:
+        if sink is not None:
+            sink.close()
+
+
+def _integrate(
+    system: System,
+    settings: TransientSettings,
+    parts: tuple[Dynamics, Drive, Recorder],
+    start: tuple[FloatArray | None, FloatArray | None, bool],
+    callback: Callable[[float, float, int], bool | None] | None,
+    stop: Callable[[], bool] | None,
+) -> tuple[Status, str, Stats]:
+    """The time loop of :func:`simulate` into ``recorder``: how the run ended, why, and its
+    statistics (empty when the initial static solve failed)."""
+    dyn, drive, recorder = parts
+    wall_start = time.perf_counter()
+    try:
+        state = settings.scheme.init(dyn, *_initial(system, *start), drive)
     except SolverError as exc:
-        failed = f"the initial static solve failed: {exc}"
-        return _finish(recorder.solution(Status.FAILED, failed, Stats()), raise_on_failure)
+        return Status.FAILED, f"the initial static solve failed: {exc}", Stats()
     stepper, control, output = _parts(system, dyn, drive, settings)
     counts = Counts()
     status, message = Status.SUCCESS, "completed"
@@ -290,5 +360,4 @@ def simulate(
             if halt or (callback is not None and callback(state.t, output.t_end, counts.steps)):
                 status, message = Status.INTERRUPTED, f"interrupted at t = {state.t:.6g} s"
                 break
-    stats = settings.stats(state, counts, time.perf_counter() - wall_start)
-    return _finish(recorder.solution(status, message, stats), raise_on_failure)
+    return status, message, settings.stats(state, counts, time.perf_counter() - wall_start)
