@@ -260,6 +260,12 @@ def test_report_without_result_file(run_dir: Path, tmp_path: Path) -> None:
     assert "not recorded in this folder" in page
 
 
+def test_counts_in_the_pages_are_pluralised() -> None:
+    from bhadyn.studies.html_page import counted
+
+    assert [counted(n, "case") for n in (0, 1, 2)] == ["0 cases", "1 case", "2 cases"]
+
+
 def test_run_report_says_how_long_the_run_went(run_dir: Path) -> None:
     """The model line gives the run's own length (0.8 s at 300 r/min after a 0.2 s ramp: 3
     revolutions), not the model's solver.revolutions (15), which --duration replaced."""
@@ -356,6 +362,7 @@ def test_map_cli_resumes_and_reports(tmp_path: Path, runner: CliRunner) -> None:
         assert (out / f).is_file(), f
     assert not list(out.glob("cases/*/result.nc"))  # summary-only cells
     page = (out / "report.html").read_text()
+    assert "2 × 2 = 4 cells (" in page
     (fig,) = figures(page).values()
     assert fig["data"][0]["type"] == "heatmap"
     assert {t["name"] for t in fig["data"][1:]} >= {c.state for c in smap.cells}

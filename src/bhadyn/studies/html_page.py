@@ -29,6 +29,7 @@ __all__ = [
     "Footer",
     "Page",
     "PlotlyMissing",
+    "counted",
     "details",
     "esc",
     "image_tag",
@@ -53,6 +54,11 @@ def plotly_js() -> str:
             "HTML reports need plotly (its plotly.js is inlined): pip install plotly"
         ) from None
     return text.replace("</script", "<\\/script")
+
+
+def counted(count: int, noun: str) -> str:
+    """``count`` and ``noun``, plural unless the count is 1: ``1 case``, ``13 cases``."""
+    return f"{count} {noun if count == 1 else noun + 's'}"
 
 
 def esc(text: Any) -> str:

@@ -28,7 +28,16 @@ from bhadyn.plot import (
     value_label,
 )
 from bhadyn.studies.definition import Study
-from bhadyn.studies.html_page import Cell, Page, details, esc, number, state_cell, table
+from bhadyn.studies.html_page import (
+    Cell,
+    Page,
+    counted,
+    details,
+    esc,
+    number,
+    state_cell,
+    table,
+)
 from bhadyn.studies.html_run import add_model_section, add_run_sections, position_table
 from bhadyn.studies.job import SUMMARY
 from bhadyn.studies.plan import Case, model_digest
@@ -160,7 +169,7 @@ def add_study_sections(
     body = _definition(study, provenance) + table(
         ("case", "swept values", f"state {where}", "X [mm]", "Y [mm]", "how", "model SHA-256"),
         case_rows,
-        caption=f"{len(case_rows)} cases",
+        caption=counted(len(case_rows), "case"),
     )
     page.section(head("study"), body)
     if cases:
@@ -393,7 +402,8 @@ def add_map_sections(page: Page, smap: StateMap, provenance: Mapping[str, Any] |
     counts = ", ".join(f"{k}: {v}" for k, v in smap.counts().items())
     page.section(
         "Motion-state map",
-        f"<p>{len(smap.x_values)} × {len(smap.y_values)} cells ({esc(counts)}), state of the "
+        f"<p>{len(smap.x_values)} × {len(smap.y_values)} = "
+        f"{counted(len(smap.x_values) * len(smap.y_values), 'cell')} ({esc(counts)}), state of the "
         f"steady window at {smap.position_m:g} m from the bit. Crossed cells: the solver "
         "failed there; open circles: the run gave no steady state. Hover a cell for its "
         "values, state and ranges.</p>" + page.figure(state_map_figure(smap)),
