@@ -6,7 +6,8 @@ lands on the wall at a = (24 EI c / w)^{1/4} = 0.346 m from a pinned support (re
 and a = (72 EI c / w)^{1/4} = 0.455 m from a clamped one (reaction 2 w a/3, moment w a²/6).
 The discrete solution with nodal contact constraints lands on a node: the touchdown points are
 exact to one element, and the reactions, which integrate the load, converge as the mesh is
-refined.
+refined. ``solve_static(model)`` refines the mesh round the touchdown points (16 times finer
+there, bhadyn.solve.touchdown, tests/test_touchdown.py); a system passed in keeps its mesh.
 
 On-wall modes: linearised about the rigid-wall state, the nodes on the wall move only along it,
 so in the vertical plane the suspended span between a support and its touchdown point ends
@@ -75,10 +76,13 @@ def test_the_default_wall_is_rigid(default_rig):
 
 
 def test_touchdown_points_at_the_defaults(default_rig):
-    # The touchdown lands on a node: exact to the element length there (20 mm).
-    h = float(np.max(np.diff(default_rig.s)))
+    # The touchdown lands on a node: exact to the element length there (1.24 mm refined from
+    # 20 mm; observed 0.23 and 0.21 mm off, against 2.3 mm on the mesh asked for).
+    assert default_rig.refinement is not None
+    h = default_rig.refinement.element_length
     assert abs(default_rig.touchdown_from_bit - A_PIN) <= h
     assert abs(default_rig.touchdown_from_top - A_CLAMP) <= h
+    h = float(np.max(np.diff(default_rig.s)))
     # The penalty wall at its default stiffness missed the bit's by 46 mm (issue 11).
     penalty = solve_static(rig(), wall_model="penalty")
     assert abs(penalty.touchdown_from_bit - A_PIN) > 2 * h
@@ -86,14 +90,16 @@ def test_touchdown_points_at_the_defaults(default_rig):
 
 def test_reactions_at_the_defaults(default_rig):
     bit, top = default_rig.reactions["bit"], default_rig.reactions["top"]
-    # 1e-3: observed 4e-4 at the default 100 elements (the touchdown node's position); the
-    # penalty wall at its default stiffness was 30 % off.
-    assert_allclose(bit["force_N"][1], W * A_PIN / 2, rtol=1e-3)
-    assert_allclose(top["force_N"][1], 2 * W * A_CLAMP / 3, rtol=1e-3)
-    assert_allclose(top["moment_Nm"][0], W * A_CLAMP**2 / 6, rtol=1e-3)
-    # the wall and the supports carry the whole weight
+    # 2e-5: observed 1.6e-6, 8.4e-7 and 1.1e-6 at the default 100 elements refined round the
+    # touchdowns (4e-4 before, the touchdown node's position); the penalty wall at its
+    # default stiffness was 30 % off.
+    assert_allclose(bit["force_N"][1], W * A_PIN / 2, rtol=2e-5)
+    assert_allclose(top["force_N"][1], 2 * W * A_CLAMP / 3, rtol=2e-5)
+    assert_allclose(top["moment_Nm"][0], W * A_CLAMP**2 / 6, rtol=2e-5)
+    # the wall and the supports carry the whole weight: to 1e-8 (observed 2.2e-9: the polish
+    # holds the equilibrium to numerics.static_tolerance = 1e-9 at each of ~170 nodes)
     total = default_rig.side_force.sum() + bit["force_N"][1] + top["force_N"][1]
-    assert_allclose(total, W * 2.0, rtol=1e-9)
+    assert_allclose(total, W * 2.0, rtol=1e-8)
 
 
 def test_complementarity_at_the_defaults(default_rig):
@@ -108,17 +114,26 @@ def test_complementarity_at_the_defaults(default_rig):
 
 
 def test_mesh_convergence_of_the_reactions():
-    errors = []
+    errors, refined = [], []
     for n in (100, 400, 1600):
-        res = solve_static(rig(**{"numerics.elements": n}))
-        errors.append(abs(res.reactions["bit"]["force_N"][1] / (W * A_PIN / 2) - 1))
-        h = 2.0 / n
+        model = rig(**{"numerics.elements": n})
+        errors.append(abs(solve_static(build_system(model)).reactions["bit"]["force_N"][1]))
+        res = solve_static(model)
+        refined.append(abs(res.reactions["bit"]["force_N"][1] / (W * A_PIN / 2) - 1))
+        assert res.refinement is not None
+        h = res.refinement.element_length
         assert abs(res.touchdown_from_bit - A_PIN) <= h
         assert abs(res.touchdown_from_top - A_CLAMP) <= h
-    # observed 4e-4, 2.5e-5, 3.4e-6: falls at least fourfold per fourfold refinement (at
-    # least first order in h: the touchdown lies between nodes)
+    errors = [abs(e / (W * A_PIN / 2) - 1) for e in errors]
+    # On the mesh asked for (a system keeps its mesh): observed 4e-4, 2.5e-5, 3.4e-6, falling
+    # at least fourfold per fourfold refinement (at least first order in h: the touchdown
+    # lies between nodes).
     assert errors[1] < errors[0] / 4 and errors[2] < errors[1] / 4
     assert errors[2] < 1e-5
+    # Refined round the touchdowns: observed 1.6e-6, 1.2e-7, 8.7e-8 (below the mesh asked for
+    # at each, at 100 elements by 250 times).
+    assert all(r < e for r, e in zip(refined, errors, strict=True))
+    assert max(refined) < 5e-6
 
 
 # ----- cost bound ------------------------------------------------------------------------
@@ -141,7 +156,7 @@ def test_iterations_do_not_grow_with_the_mesh(elements):
 
 def test_penalty_wall_tends_to_the_rigid_wall():
     n = 200
-    rigid = solve_static(rig(**{"numerics.elements": n}))
+    rigid = solve_static(build_system(rig(**{"numerics.elements": n})))  # the same mesh
     errors = []
     for kc in (1e6, 1e7, 1e8):
         pen = solve_static(
@@ -183,12 +198,13 @@ WOB_ABOVE_EULER = 0.69  # N: above the rig's free Euler load 0.465 N (tests/test
 @pytest.mark.parametrize("wob", [WOB_ABOVE_EULER, 3.0])
 def test_wob_above_the_free_euler_load(wob):
     model = rig(**{"operation.wob": wob})
-    res = solve_static(model)
+    _check_complementarity(solve_static(model))  # refined round the touchdowns
+    system = build_system(model)
+    res = solve_static(system)
     _check_complementarity(res)
     # Compression shortens the suspended spans: the bit reaction drops below w a/2.
     assert res.reactions["bit"]["force_N"][1] < W * A_PIN / 2
     # The same state from a start lying on the low side of the wall.
-    system = build_system(model)
     q0 = np.zeros(system.n_dof)
     act = np.flatnonzero(system.contact.active)
     q0[DOF_PER_NODE * act + UY] = -system.contact.clearance[act]
@@ -302,7 +318,7 @@ def test_on_wall_modes_tend_to_the_clamped_spans():
 
 def test_on_wall_modes_agree_with_a_stiff_penalty_wall():
     n = 200
-    rigid = solve_modes(rig(**{"numerics.elements": n}), rpms=[0], count=8)
+    rigid = solve_modes(build_system(rig(**{"numerics.elements": n})), rpms=[0], count=8)
     pen = solve_modes(
         rig(
             **{

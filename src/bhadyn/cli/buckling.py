@@ -134,6 +134,14 @@ def buckling(
         f"{_both(res.margin)}, critical / WOB {_ratio(res.ratio)}"
         + ("" if res.ratio is not None else " (WOB 0)")
     )
+    ref = None if res.static is None else res.static.refinement
+    if ref is not None and res.discretisation_error is not None:
+        say(
+            f"mesh refined round the touchdown points ({ref.levels} passes of halving, "
+            f"elements there {1e3 * ref.element_length:.3g} mm): estimated discretisation "
+            f"error of the first WOB {100 * res.discretisation_error:.2g} % (its change from "
+            "the mesh one halving coarser there)"
+        )
     if res.above_load:
         say(
             "[bold]warning[/]: the current WOB is above the string's first buckling load: "

@@ -18,6 +18,7 @@ from bhadyn.cli.common import (
     SetOpt,
     check_figure,
     console,
+    err_console,
     escape,
     fail,
     load_or_exit,
@@ -29,8 +30,9 @@ from bhadyn.model import component_table, derived_numbers, dump_toml
 
 if TYPE_CHECKING:
     from bhadyn.model import BHAModel
+    from bhadyn.solve.touchdown import TouchdownRefinement
 
-__all__ = ["MAX_RPM", "check", "modes", "static"]
+__all__ = ["MAX_RPM", "campbell_path", "check", "modes", "static"]
 
 #: Fastest rotary speed ``modes --rpm`` takes, r/min (as ``operation.rpm``).
 MAX_RPM = 1e5
@@ -99,6 +101,8 @@ def static(
         save_figure(plot_static(res), plot)
     if as_json:
         print_json(res.to_dict())
+        if plot is not None:
+            err_console.print(f"figure written to {escape(str(plot))}", highlight=False)
         return
     console.print(
         f"[bold]{escape(m.name)}[/]: static equilibrium on the {res.wall_model} wall in "
@@ -113,6 +117,8 @@ def static(
         )
     else:
         console.print("no wall contact")
+    if res.refinement is not None:
+        console.print(_refinement_line(res.refinement), highlight=False)
     console.print(
         f"max side force {res.side_force.max():.4g} N at a node, "
         f"{res.side_force_per_length.max():.4g} N/m"
@@ -124,7 +130,17 @@ def static(
         table.add_row(name, *(f"{v:.4g}" for v in r["force_N"] + r["moment_Nm"]))
     print_table(table)
     if plot is not None:
-        console.print(f"figure written to {plot}")
+        console.print(f"figure written to {escape(str(plot))}", highlight=False)
+
+
+def _refinement_line(ref: TouchdownRefinement) -> str:
+    """What the touchdown refinement did and the error it leaves on the static state."""
+    return (
+        f"mesh refined round the touchdown points: {ref.levels} passes of halving, "
+        f"{ref.nodes_added} nodes added, elements there {1e3 * ref.element_length:.3g} mm "
+        f"(from {1e3 * ref.base_element_length:.3g} mm); each touchdown point and contact "
+        f"interval end is exact to ±{1e3 * ref.element_length:.3g} mm"
+    )
 
 
 def modes(
@@ -136,9 +152,23 @@ def modes(
     ] = None,
     count: Annotated[int, typer.Option("--count", min=1, help="Modes per speed.")] = 10,
     as_json: JsonOpt = False,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure here.")] = None,
+    plot: Annotated[
+        Path | None,
+        typer.Option(
+            "--plot",
+            help="Write the mode shapes to this file and, with two or more --rpm, the "
+            "Campbell diagram beside it as STEM_campbell.SUFFIX (--plot modes.png also writes "
+            "modes_campbell.png); the paths are printed (on stderr with --json).",
+        ),
+    ] = None,
 ) -> None:
-    """Natural frequencies, mode types, whirl directions and critical speeds."""
+    """Natural frequencies, mode types, whirl directions and critical speeds.
+
+    Critical speeds are where a whirl branch of the Campbell diagram crosses the 1× rotation
+    line, interpolated between the given speeds; with a single speed the frequencies are
+    taken as speed-independent. On the wall, the mesh is refined round the touchdown points
+    of the static state and each frequency carries an estimate of its discretisation error.
+    """
     from bhadyn.solve import SolverError, solve_modes
 
     for r in rpm or []:
@@ -154,21 +184,30 @@ def modes(
         res = solve_modes(m, wall=not no_wall, rpms=rpm, count=count)
     except SolverError as exc:
         raise fail(str(exc)) from None
+    written: list[tuple[str, Path]] = []
     if plot is not None:
         from bhadyn.plot import plot_campbell, plot_modes
 
         save_figure(plot_modes(res), plot)
+        written.append(("mode shapes", plot))
         if len(res.rpms) > 1:
-            save_figure(plot_campbell(res), plot.with_name(plot.stem + "_campbell" + plot.suffix))
+            campbell = campbell_path(plot)
+            save_figure(plot_campbell(res), campbell)
+            written.append(("Campbell diagram", campbell))
     if as_json:
         print_json(res.to_dict())
+        for what, path in written:
+            err_console.print(f"{what} written to {escape(str(path))}", highlight=False)
         return
     wall_used = "without the wall" if res.static is None else f"on the {res.static.wall_model} wall"
     table = Table(title=escape(f"{m.name}: modes ({wall_used})"))
-    for col in ("r/min", "#", "frequency Hz", "type", "whirl", "stable"):
+    refined = res.refinement is not None
+    columns = ["r/min", "#", "frequency Hz", "type", "whirl", "stable"]
+    for col in columns + (["± est. %"] if refined else []):
         table.add_column(col, justify="right")
     for r in res.rpms:
         for i, md in enumerate(res.at(r)):
+            error = [] if not refined else ["—" if md.error is None else f"{100 * md.error:.2g}"]
             table.add_row(
                 f"{r:g}",
                 str(i + 1),
@@ -176,10 +215,34 @@ def modes(
                 md.type,
                 md.whirl or "—",
                 "yes" if md.stable else "[red]NO[/]",
+                *error,
             )
     print_table(table, keys=(0, 1))  # the speed and the mode's number
-    crit = ", ".join(f"{c:.4g}" for c in res.critical_speeds_rpm[:12]) or "none in range"
-    console.print(f"critical speeds (1× rotation), r/min: {crit}")
+    if res.refinement is not None:
+        console.print(_refinement_line(res.refinement), highlight=False)
+        console.print(
+            "± est.: estimated discretisation error of each frequency, its change from the "
+            "mesh one halving coarser round the touchdown points; largest "
+            f"{100 * (res.discretisation_error or 0.0):.2g} %",
+            highlight=False,
+        )
+    crit = ", ".join(f"{c:.4g}" for c in res.critical_speeds_rpm[:12])
+    if not crit:
+        crit = f"none between {min(res.rpms):g} and {max(res.rpms):g} r/min"
+    how = (
+        "frequencies taken as speed-independent"
+        if len(res.rpms) < 2
+        else "Campbell crossings, interpolated between the given speeds"
+    )
+    console.print(f"critical speeds (1× rotation, {how}), r/min: {crit}", highlight=False)
+    for what, path in written:
+        console.print(f"{what} written to {escape(str(path))}", highlight=False)
+
+
+def campbell_path(plot: Path) -> Path:
+    """Where ``bhadyn modes --plot PLOT`` writes the Campbell diagram: beside the mode
+    shapes, ``STEM_campbell.SUFFIX``."""
+    return plot.with_name(plot.stem + "_campbell" + plot.suffix)
 
 
 def _components(m: BHAModel) -> Table:

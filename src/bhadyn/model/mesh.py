@@ -17,6 +17,7 @@ All values SI (m).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,6 +37,9 @@ UX, UY, UZ, TX, TY, TZ = range(6)
 #: Nodes closer than this fraction of the element length are merged (a measuring position
 #: this close to a node uses the node).
 MERGE_FRACTION = 0.05
+#: An extra node this close to a node (× the string's length) is that node: positions that
+#: differ by round-off make one node, not an element of zero length.
+SAME_NODE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -127,7 +131,7 @@ def nearest_node(s_nodes: FloatArray, s: float) -> int:
     return int(np.argmin(np.abs(np.asarray(s_nodes) - s)))
 
 
-def build_mesh(model: BHAModel) -> Mesh:
+def build_mesh(model: BHAModel, extra_nodes: Sequence[float] = ()) -> Mesh:
     """Mesh the string: section ends and measuring positions become nodes.
 
     The element count requested by ``numerics`` sets a target length ``h = L / n``; every
@@ -135,6 +139,13 @@ def build_mesh(model: BHAModel) -> Mesh:
     between its cuts (a stabiliser's blade edges, a lumped mass) alike; then each
     measuring position moves a node within 5 % of an element onto itself, or splits the
     element that holds it.
+
+    Parameters
+    ----------
+    model : the model
+    extra_nodes : positions from the bit, m, that split the element holding them (a local
+        refinement, e.g. round the touchdown points of the static state); one within
+        ``SAME_NODE`` of the string's length of a node is that node
     """
     total = model.length
     h = total / model.n_elements
@@ -167,6 +178,16 @@ def build_mesh(model: BHAModel) -> Mesh:
         e = int(np.searchsorted(s, pos) - 1)
         s = np.insert(s, e + 1, pos)
         sec_idx = np.insert(sec_idx, e, sec_idx[e])
+    add = np.sort(np.asarray(extra_nodes, dtype=float))
+    add = add[(add > 0.0) & (add < total)]
+    if add.size:
+        above = np.clip(np.searchsorted(s, add), 1, s.size - 1)
+        apart = np.minimum(s[above] - add, add - s[above - 1]) > SAME_NODE * total
+        add = add[apart]
+        add = add[np.r_[True, np.diff(add) > SAME_NODE * total]] if add.size else add
+        split = np.searchsorted(s, add) - 1  # the element holding each: split it
+        s = np.insert(s, split + 1, add)
+        sec_idx = np.insert(sec_idx, split, sec_idx[split])
     meas = np.asarray(model.numerics.measuring_positions, dtype=float)
     meas_nodes = np.asarray([nearest_node(s, p) for p in meas], dtype=np.int64)
 

@@ -200,6 +200,9 @@ class BucklingResult:
     static : the static state it was linearised about (None without contact nodes)
     linearised_at : the WOB of that state, N (None: the current WOB)
     iterations : fixed-point steps WOB ← critical_wob taken (0: linearised at the current WOB)
+    discretisation_error : estimated relative error of ``critical_wob`` on the mesh refined
+        round the touchdown points (its relative change from the mesh one halving coarser
+        there; None: not refined); the static state's ``refinement`` says how it was refined
     converged : whether they converged (None: not asked); note: why they stopped, if not
     above_load : the current WOB is above the first load (margin < 0): the straight or
         current state is unstable there
@@ -225,6 +228,7 @@ class BucklingResult:
     iterations: int = 0
     converged: bool | None = None
     note: str | None = None
+    discretisation_error: float | None = None
 
     @property
     def above_load(self) -> bool:
@@ -249,6 +253,10 @@ class BucklingResult:
             "iterations": self.iterations,
             "converged": self.converged,
             "note": self.note,
+            "discretisation_error": self.discretisation_error,
+            "refinement": None
+            if self.static is None or self.static.refinement is None
+            else self.static.refinement.to_dict(),
             "sections": [sec.to_dict() for sec in self.sections],
             "mode_critical_wobs_N": self.critical_wobs.tolist(),
         }
@@ -314,7 +322,7 @@ def buckling_analysis(
     (1, True)
     """
     system = model if isinstance(model, System) else build_system(model, wall=wall)
-    res = _linearised(system, modes)
+    res = _linearised(system, modes) if isinstance(model, System) else _refined(system, modes)
     if not iterate:
         return res
     wob = system.model.operation.wob
@@ -324,7 +332,7 @@ def buckling_analysis(
         mdl = system.model
         at = mdl.model_copy(update={"operation": mdl.operation.model_copy(update={"wob": w_k})})
         try:
-            trial = _linearised(build_system(at, wall=system.wall), modes)
+            trial = _refined(build_system(at, wall=system.wall), modes)
         except SolverError as exc:
             steps -= 1
             note = f"static solve at the trial WOB {w_k:.4g} N failed ({exc}); kept {w_k:.4g} N"
@@ -362,19 +370,35 @@ def _rebase(res: BucklingResult, wob: float) -> BucklingResult:
     )
 
 
-def _linearised(system: System, modes: int) -> BucklingResult:
-    """The analysis about the static state at the model's WOB."""
+def _refined(system: System, modes: int) -> BucklingResult:
+    """The analysis of ``system``'s model about its static state on a mesh refined round the
+    touchdown points, with the estimate of the discretisation error left (the same analysis
+    on the mesh one halving coarser there)."""
+    if not (system.wall and np.any(system.contact.active)):
+        return _linearised(system, modes)
+    static = solve_static(system.model)
+    res = _linearised(static.system, modes, static)
+    if static.coarser is None:
+        return res
+    coarser = _linearised(static.coarser.system, modes, static.coarser)
+    change = abs(res.critical_wob - coarser.critical_wob) / max(abs(res.critical_wob), 1e-300)
+    return replace(res, discretisation_error=change)
+
+
+def _linearised(system: System, modes: int, static: StaticResult | None = None) -> BucklingResult:
+    """The analysis about the static state at the model's WOB (``static``, or solved here on
+    the system's mesh)."""
     mdl, mesh = system.model, system.mesh
     n_node = mesh.n_node
-    static: StaticResult | None = None
     contact = np.zeros(n_node, dtype=bool)
     q = np.zeros(system.n_dof)
     normal = np.zeros(n_node)
     if system.wall and np.any(system.contact.active):
-        static = solve_static(system)
+        static = solve_static(system) if static is None else static
         q = static.q
         r = np.hypot(static.x, static.y)
-        contact = static.in_contact & system.contact.active & (static.side_force > 0) & (r > 0)
+        # in contact: the static state's decision on its side force (above its tolerance)
+        contact = static.in_contact & system.contact.active & (r > 0)
         contact &= ~held_nodes(system)
         normal = np.where(contact, static.side_force, 0.0)
     pencil = build_pencil(system, contact, q, normal)

@@ -26,14 +26,20 @@ it returns the complex eigenvalues of :math:`(\lambda^2 M + \lambda (C + \Omega_
 :math:`\omega_n (1 + c_{ext}/c_{int})`).
 
 Critical speeds are the rotary speeds where a whirl frequency equals ``k`` times the rotation
-frequency (``k`` in ``harmonics``), found by linear interpolation along the Campbell curves;
-with a single speed the frequencies are taken as speed-independent. All values SI except the
-``rpm`` fields (r/min) and frequencies in Hz.
+frequency (``k`` in ``harmonics``), found by linear interpolation along the whirl branches of
+the Campbell diagram over the whole range of the speeds (:mod:`bhadyn.solve.campbell`); with a
+single speed the frequencies are taken as speed-independent.
+
+From a model, on the wall, the static state comes on a mesh refined round its touchdown
+points (:mod:`bhadyn.solve.touchdown`); the modes are solved there and again on the mesh one
+halving coarser, and each mode's ``error`` is the relative change of its frequency between
+the two (the estimate of the discretisation error left). All values SI except the ``rpm``
+fields (r/min) and frequencies in Hz.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal, cast
 
 import numpy as np
@@ -44,7 +50,9 @@ from numpy.typing import NDArray
 
 from bhadyn.fe import System, build_system
 from bhadyn.model import DOF_PER_NODE, TX, TY, TZ, UX, UY, UZ, BHAModel
+from bhadyn.solve.campbell import critical_speeds
 from bhadyn.solve.statics import StaticResult, _contact_terms, solve_static
+from bhadyn.solve.touchdown import TouchdownRefinement
 from bhadyn.solve.wall_algebra import tangent_map
 
 FloatArray = NDArray[np.float64]
@@ -64,7 +72,13 @@ ModeType = Literal["lateral", "axial", "torsional"]
 
 @dataclass(frozen=True)
 class Mode:
-    """One mode: ``frequency_hz`` < 0 flags an unstable (divergent) mode."""
+    """One mode: ``frequency_hz`` < 0 flags an unstable (divergent) mode.
+
+    ``error`` is the estimated relative discretisation error of its frequency on a mesh
+    refined round the touchdown points (the relative change from the mesh one halving
+    coarser there); None where the mesh was not refined (no wall contact, or a system
+    passed in).
+    """
 
     rpm: float
     frequency_hz: float
@@ -72,6 +86,7 @@ class Mode:
     whirl: Literal["forward", "backward"] | None
     stable: bool
     shape: NDArray[np.complex128] = field(repr=False)
+    error: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -80,12 +95,18 @@ class Mode:
             "type": self.type,
             "whirl": self.whirl,
             "stable": self.stable,
+            "discretisation_error": self.error,
         }
 
 
 @dataclass(frozen=True)
 class ModalResult:
-    """Modes for each speed (Campbell data) and critical speeds (r/min)."""
+    """Modes for each speed (Campbell data) and critical speeds (r/min).
+
+    ``refinement`` says how the mesh was refined round the touchdown points of the static
+    state (None: not refined); ``discretisation_error`` is then the largest estimated
+    relative error of the frequencies (each mode's ``error``).
+    """
 
     system: System
     modes: list[Mode]
@@ -94,15 +115,27 @@ class ModalResult:
     static: StaticResult | None
     wall: bool
 
+    @property
+    def refinement(self) -> TouchdownRefinement | None:
+        return None if self.static is None else self.static.refinement
+
+    @property
+    def discretisation_error(self) -> float | None:
+        errors = [m.error for m in self.modes if m.error is not None]
+        return max(errors) if errors else None
+
     def at(self, rpm: float) -> list[Mode]:
         return [m for m in self.modes if m.rpm == rpm]
 
     def to_dict(self) -> dict[str, Any]:
+        ref = self.refinement
         return {
             "wall": self.wall,
             "rpms": self.rpms,
             "modes": [m.to_dict() for m in self.modes],
             "critical_speeds_rpm": self.critical_speeds_rpm,
+            "refinement": None if ref is None else ref.to_dict(),
+            "discretisation_error": self.discretisation_error,
         }
 
 
@@ -180,14 +213,54 @@ def solve_modes(
     0.776
     """
     system = model if isinstance(model, System) else build_system(model, wall=wall)
-    mdl = system.model
-    rpms = [mdl.operation.rpm] if rpms is None else [float(r) for r in rpms]
+    rpms = [system.model.operation.rpm] if rpms is None else [float(r) for r in rpms]
+    static = None
+    if system.wall and np.any(system.contact.active):
+        # From a model, the static state on the rigid wall comes on a mesh refined round its
+        # touchdown points: the modes are solved there, and again one halving coarser for
+        # the estimate of their discretisation error.
+        static = solve_static(system if isinstance(model, System) else model)
+        system = static.system
+    modes = _modes(system, static, rpms, count)
+    if static is not None and static.coarser is not None:
+        coarser = _modes(static.coarser.system, static.coarser, rpms, count)
+        modes = _with_errors(modes, coarser)
+    return ModalResult(
+        system=system,
+        modes=modes,
+        rpms=rpms,
+        critical_speeds_rpm=critical_speeds(modes, rpms, harmonics),
+        static=static,
+        wall=system.wall,
+    )
+
+
+def _with_errors(modes: list[Mode], coarser: list[Mode]) -> list[Mode]:
+    """``modes`` with each one's relative change from the same (by order) mode at the same
+    speed of ``coarser``, the modes on the mesh one halving coarser round the touchdowns."""
+    out = []
+    for rpm in dict.fromkeys(m.rpm for m in modes):
+        here = [m for m in modes if m.rpm == rpm]
+        there = [m for m in coarser if m.rpm == rpm]
+        for j, m in enumerate(here):
+            err = None
+            if j < len(there):
+                err = abs(m.frequency_hz - there[j].frequency_hz) / max(abs(m.frequency_hz), 1e-300)
+            out.append(replace(m, error=err))
+    return out
+
+
+def _modes(
+    system: System, static: StaticResult | None, rpms: list[float], count: int
+) -> list[Mode]:
+    """The ``count`` lowest modes at each speed of ``rpms`` (r/min) about ``static`` (None:
+    solved here where the system has a wall to touch, on its own mesh)."""
+    if static is None and system.wall and np.any(system.contact.active):
+        static = solve_static(system)
     Kf = system.reduce(system.K)
     Mf = system.reduce(system.M)
-    static = None
     T = None
-    if system.wall and np.any(system.contact.active):
-        static = solve_static(system)
+    if static is not None:
         if static.wall_model == "rigid":
             T, Kp = _wall_constraint(system, static)
             Kf = (T.T @ (Kf + Kp) @ T).tocsr()
@@ -232,14 +305,7 @@ def solve_modes(
             shape = Phi @ Z[:m, j]
             kind, whirl = _classify(system, Mf, shape, spin)
             modes.append(Mode(rpm, float(freq), kind, whirl, not unstable, shape))
-    return ModalResult(
-        system=system,
-        modes=modes,
-        rpms=rpms,
-        critical_speeds_rpm=_critical_speeds(modes, rpms, harmonics),
-        static=static,
-        wall=system.wall,
-    )
+    return modes
 
 
 def _wall_constraint(system: System, static: StaticResult) -> tuple[sp.csr_matrix, sp.csr_matrix]:
@@ -269,45 +335,6 @@ def _wall_constraint(system: System, static: StaticResult) -> tuple[sp.csr_matri
     pendulum = np.zeros(n_free)
     pendulum[ix] = pendulum[iy] = static.side_force[ring] / r
     return T, sp.diags(pendulum).tocsr()
-
-
-def _critical_speeds(
-    modes: list[Mode], rpms: list[float], harmonics: tuple[int, ...]
-) -> list[float]:
-    """Speeds (r/min) where a lateral whirl frequency crosses k × the rotation frequency."""
-    out: list[float] = []
-    lateral = [m for m in modes if m.type == "lateral" and m.stable]
-    if len(rpms) < 2:
-        freqs = sorted({round(m.frequency_hz, 9) for m in lateral})
-        for k in harmonics:
-            out += [60.0 * f / k for f in freqs if f > 0]
-        return sorted(_unique(out))
-    ordered = sorted(rpms)
-    for whirl in ("forward", "backward", None):
-        per_speed = [
-            sorted(m.frequency_hz for m in lateral if m.rpm == r and m.whirl == whirl)
-            for r in ordered
-        ]
-        n = min(len(p) for p in per_speed)
-        for i in range(n):
-            f = np.array([p[i] for p in per_speed])
-            r = np.array(ordered)
-            for k in harmonics:
-                g = f - k * r / 60.0
-                for a in range(len(r) - 1):
-                    if g[a] == 0:
-                        out.append(float(r[a]))
-                    elif g[a] * g[a + 1] < 0:
-                        out.append(float(r[a] - g[a] * (r[a + 1] - r[a]) / (g[a + 1] - g[a])))
-    return sorted(_unique(out))
-
-
-def _unique(values: list[float], rel: float = 1e-3) -> list[float]:
-    out: list[float] = []
-    for v in sorted(values):
-        if not out or abs(v - out[-1]) > rel * max(abs(v), 1.0):
-            out.append(v)
-    return out
 
 
 @dataclass(frozen=True)

@@ -55,6 +55,7 @@ All values SI: displacements m and rad, forces N and N·m.
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,7 +70,7 @@ from bhadyn.solve.wall_algebra import _upper_banded, banded_cholesky, is_definit
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["RigidWallState", "solve_rigid_wall"]
+__all__ = ["FORCE_RTOL", "RigidWallState", "solve_rigid_wall"]
 
 #: Fraction of the distance to the boundary (s = 0 or z = 0) an interior-point step may go.
 BOUNDARY_FRACTION = 0.995
@@ -88,6 +89,11 @@ SHIFT_MIN, SHIFT_MAX = 1e-10, 1e4
 MAX_SET_CHANGES = 30
 #: Largest polish step (× clearance) that may count as round-off (it stopped shrinking).
 ROUNDOFF_STEP = 1e-6
+#: A node is in contact where its side force exceeds this share of the side force scale (the
+#: RMS lateral load per contact node) and its own round-off; a node on the wall with less is
+#: free, its force zero. A millionth of a node's share of the weight: far above round-off
+#: (1e-14 of it), far below any force the string's weight or WOB puts on a node.
+FORCE_RTOL = 1e-6
 
 
 class RigidWallError(RuntimeError):
@@ -378,7 +384,11 @@ def _polish(
         through = ~active & (gap > tol)
         if not np.any(wrong_sign) and not np.any(through):
             stable = is_definite(_tangent_system(p, x, A, nx, ny)[1])
-            return x, np.maximum(z, 0.0), used, stable
+            # In contact: a side force above its round-off and FORCE_RTOL of the force scale;
+            # a node on the wall below that is free, its force zero (not a bare z > 0).
+            carried = np.zeros(p.c.size, dtype=bool)
+            carried[A] = zA > np.maximum(noise, FORCE_RTOL * p.z_ref)
+            return x, np.where(carried, z, 0.0), used, stable
         # The primal–dual active-set rule [3] (keep z + ρ h > 0) adds every node through the
         # wall, but drops a node pulling on the wall only at an end of a run of nodes on the
         # wall: a beam held at a node short of its touchdown point pulls there and pushes and
@@ -404,6 +414,7 @@ def solve_rigid_wall(
     *,
     tol: float,
     max_iterations: int,
+    active0: NDArray[np.bool_] | None = None,
 ) -> RigidWallState:
     """Equilibrium of ``K q = f + f_wall`` with the rigid, frictionless wall.
 
@@ -414,6 +425,11 @@ def solve_rigid_wall(
     q0 : initial guess, shape (n_dof,), m and rad (may lie outside the wall)
     tol : relative tolerance of the equilibrium and of the gap (× clearance)
     max_iterations : bound on interior-point plus polish iterations
+    active0 : nodes on the wall at the start, shape (n_node,), with ``q0`` near the
+        equilibrium (a refined mesh started from its coarser one's state): where the
+        interior point fails (elements far shorter than the rest, where the node short of a
+        touchdown point lies within ~1e-9 of the clearance of the wall), the active-set
+        polish alone from there (None: the interior point's failure is the error)
 
     Raises
     ------
@@ -424,10 +440,22 @@ def solve_rigid_wall(
     n_node = system.mesh.n_node
     x = np.asarray(q0, dtype=float)[p.W].copy()
     if p.ring.size:
-        x, s, z, it_ip = _interior_point(p, x, max_iterations)
-        active = s * p.z_ref < z * p.c
-        x, z, it_pol, stable = _polish(p, x, active, tol, max(max_iterations - it_ip, 1))
-        iterations = it_ip + it_pol
+        try:
+            # with a fallback, an interior point that breaks down (z / s overflowing) fails
+            # quietly into it
+            with np.errstate(all="ignore") if active0 is not None else nullcontext():
+                x_ip, s, z, it_ip = _interior_point(p, x, max_iterations)
+        except RigidWallError:
+            if active0 is None:
+                raise
+            # on a fine refined mesh: the polish alone, from the coarser mesh's state
+            x, z, iterations, stable = _polish(
+                p, x, np.asarray(active0)[p.ring].copy(), tol, max_iterations
+            )
+        else:
+            active = s * p.z_ref < z * p.c
+            x, z, it_pol, stable = _polish(p, x_ip, active, tol, max(max_iterations - it_ip, 1))
+            iterations = it_ip + it_pol
     else:
         band = _Banded(p.H0, p.ix, p.iy)
         cb = band.factor(np.zeros(0), np.zeros(0), np.zeros(0), shifts=False)
@@ -447,6 +475,12 @@ def solve_rigid_wall(
     if p.held.size:
         hx, hy = DOF_PER_NODE * p.held + UX, DOF_PER_NODE * p.held + UY
         resid = system.K @ q - f  # what the wall must supply where it holds the node
-        wall_force[hx], wall_force[hy] = resid[hx], resid[hy]
-        normal[p.held] = np.hypot(resid[hx], resid[hy])
+        scale = abs(system.K) @ np.abs(q) + np.abs(f)  # its round-off, as in _wall_forces
+        noise = 64 * np.finfo(float).eps * np.hypot(scale[hx], scale[hy])
+        force = np.hypot(resid[hx], resid[hy])
+        carried = force > np.maximum(noise, FORCE_RTOL * p.z_ref)
+        wall_force[hx] = np.where(carried, resid[hx], 0.0)
+        wall_force[hy] = np.where(carried, resid[hy], 0.0)
+        normal[p.held] = np.where(carried, force, 0.0)
+    # z is zero off contact (below its tolerance too, _polish): in contact is z > 0 exactly
     return RigidWallState(q, wall_force, normal, normal > 0.0, iterations, stable)

@@ -34,7 +34,7 @@ All values SI; lateral displacements in the docs/model.md, conventions view (x r
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -47,6 +47,7 @@ from bhadyn.model import DOF_PER_NODE, TX, TY, UX, UY, BHAModel
 from bhadyn.physics import bow_force, wall_contact
 from bhadyn.solve.mechanism import MECHANISM_RTOL, is_mechanism
 from bhadyn.solve.static_wall import RigidWallError, RigidWallState, solve_rigid_wall
+from bhadyn.solve.touchdown import TouchdownRefinement, refine_at_touchdowns
 from bhadyn.solve.wall_algebra import is_definite
 
 FloatArray = NDArray[np.float64]
@@ -82,6 +83,8 @@ class StaticResult:
     stable : whether the equilibrium is a minimum of the potential (its stiffness on the DOFs
         free of the wall positive definite); False: it balances but the string does not rest
         there (the axial load exceeds its buckling load, on the wall or off it)
+    refinement : how the mesh was refined round the touchdown points on the rigid wall, the
+        error left (None: not refined); coarser: the state one halving coarser there
     """
 
     system: System
@@ -99,6 +102,8 @@ class StaticResult:
     iterations: int
     wall_model: WallModel = "penalty"
     stable: bool = True
+    refinement: TouchdownRefinement | None = None
+    coarser: StaticResult | None = None
 
     @property
     def clearance(self) -> FloatArray:
@@ -119,6 +124,7 @@ class StaticResult:
             "iterations": self.iterations,
             "wall_model": self.wall_model,
             "stable": self.stable,
+            "refinement": None if self.refinement is None else self.refinement.to_dict(),
         }
 
 
@@ -194,7 +200,8 @@ def solve_static(
 
     Parameters
     ----------
-    model : a model, or an assembled :class:`~bhadyn.fe.assembly.System`
+    model : a model (its mesh refined round the touchdown points on the rigid wall,
+        :mod:`bhadyn.solve.touchdown`), or a :class:`~bhadyn.fe.assembly.System` (its own mesh)
     wall : include wall contact
     q0 : initial guess, shape (n_dof,), m and rad; the straight string (rigid wall) or the
         rigid-wall state (penalty wall) when None
@@ -233,7 +240,12 @@ def solve_static(
     if kind == "rigid":
         q = np.zeros(system.n_dof) if q0 is None else np.array(q0, dtype=float)
         try:
-            return _rigid_result(system, _rigid(system, f_full, q))
+            state = _rigid(system, f_full, q)
+            if isinstance(model, System):  # a system passed in keeps its mesh
+                return _rigid_result(system, state)
+            system, state, ref = refine_at_touchdowns(system, state, _rigid_from)
+            coarser = None if ref is None else _rigid_result(ref.previous, ref.previous_state)
+            return replace(_rigid_result(system, state), refinement=ref, coarser=coarser)
         except SolverError:
             # An equilibrium off the wall (a straight string standing in a vertical hole
             # above its buckling load, which the interior point cannot reach) is the same on
@@ -290,7 +302,9 @@ def _has_lateral_load(system: System, f: FloatArray) -> bool:
     return bool(np.any(np.abs(f[lateral]) > 1e-12 * scale))
 
 
-def _rigid(system: System, f_full: FloatArray, q0: FloatArray) -> RigidWallState:
+def _rigid(
+    system: System, f_full: FloatArray, q0: FloatArray, active0: NDArray[np.bool_] | None = None
+) -> RigidWallState:
     mdl = system.model
     try:
         return solve_rigid_wall(
@@ -299,6 +313,7 @@ def _rigid(system: System, f_full: FloatArray, q0: FloatArray) -> RigidWallState
             q0,
             tol=mdl.numerics.static_tolerance,
             max_iterations=mdl.numerics.static_max_iterations,
+            active0=active0,
         )
     except RigidWallError as exc:
         raise SolverError(
@@ -308,6 +323,15 @@ def _rigid(system: System, f_full: FloatArray, q0: FloatArray) -> RigidWallState
             "wall, where it has no rest state near the one sought (check with bhadyn "
             "buckling); else raise numerics.static_max_iterations or check the model"
         ) from None
+
+
+def _rigid_from(system: System, q0: FloatArray, on: NDArray[np.bool_]) -> RigidWallState | None:
+    """The rigid-wall state of a refined ``system`` from its coarser mesh's (``q0``, the
+    nodes ``on`` the wall), or None where that fails."""
+    try:
+        return _rigid(system, system.f_static + bow_force(system, 0.0), q0, on)
+    except SolverError:
+        return None
 
 
 def _pressed_in(system: System, state: RigidWallState) -> FloatArray:
