@@ -316,3 +316,15 @@ def test_render_text_table(report):
     assert "25, 75, 125, 175 r/min" in text
     assert "0, 30.02, 60.04, 90.06 kN" in text
     assert "distorted by factor 3.9" in text
+
+
+def test_render_text_fits_a_terminal_width(report):
+    """At 80 columns no line is wider (the wide tables go a row at a time, the notes wrap),
+    and nothing is lost: the same numbers as on one line per row."""
+    wide, narrow = render_text(report), render_text(report, width=80)
+    assert max(len(line) for line in wide.splitlines()) > 80  # the tables, one row a line
+    assert max(len(line) for line in narrow.splitlines()) <= 80
+    flat = " ".join(narrow.split())
+    for fragment in ("2.15, 4.3, 12.9, 43 m", "distorted by factor 3.9", "0.07639", "0.2478"):
+        assert fragment in flat
+    assert "disagrees with dimensional analysis" in flat
