@@ -102,7 +102,12 @@ SetOpt = Annotated[
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object to stdout.")]
 WorkersOpt = Annotated[
     int | None,
-    typer.Option("--workers", min=1, help="Local processes (default: all cores; 1: serial)."),
+    typer.Option(
+        "--workers",
+        min=1,
+        help="Local processes, at most the cores available: more are capped, with a warning "
+        "(default: all cores; 1: serial).",
+    ),
 ]
 SchedulerOpt = Annotated[
     str | None,
