@@ -13,6 +13,11 @@ times always in float64 (what the summary, ``bhadyn classify`` and the figures r
 they agree with the run to the last digit), the velocities and the measuring positions'
 series in float32 unless ``output.precision = "double"``. ``node`` numbers the stored nodes
 in the run's mesh. Files of older versions (every node, uncompressed float64) load as before.
+
+:func:`save_result` writes a :class:`~bhadyn.solve.Solution` held in memory;
+:func:`save_record` writes the :class:`~bhadyn.solve.RunRecord` of a run that streamed its
+node fields (:func:`bhadyn.solve.record_run` with :func:`stream_layout`), copying them from
+the stream a block at a time: the same file either way.
 """
 
 from __future__ import annotations
