@@ -133,7 +133,7 @@ def test_run_table_fits_80_columns(run_out: tuple[Path, str]) -> None:
         ["check"],
         ["check", "directional-8.5in"],
         ["static"],
-        ["modes", "--count", "4"],
+        ["modes", "--no-wall", "--count", "4"],
         ["modes", "directional-8.5in", "--count", "4", "--rpm", "0", "--rpm", "120"],
         ["buckling"],
         ["buckling", "directional-8.5in"],
