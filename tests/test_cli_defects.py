@@ -127,6 +127,19 @@ def test_run_table_fits_80_columns(run_out: tuple[Path, str]) -> None:
     assert f"{summary['steps']} steps, " in text
 
 
+@pytest.mark.slow
+def test_directional_run_table_fits_80_columns(
+    narrow: None, runner: CliRunner, tmp_path: Path
+) -> None:
+    """The field BHA's run (10 s simulated): its positions (9.7536, 20.7264 m) and ranges
+    (11.3 mm) were cut to "9.75…", "20.7…", "11.3…"."""
+    res = invoke(runner, "run", "directional-8.5in", "--quiet", "--out", str(tmp_path / "d"))
+    assert_fits(res.stdout)
+    summary = json.loads((tmp_path / "d" / "summary.json").read_text())
+    for p in summary["positions"]:
+        assert f"{p['s_m']:g}" in res.stdout and f"{p['x_range_mm']:.3f}" in res.stdout
+
+
 @pytest.mark.parametrize(
     "args",
     [
@@ -288,6 +301,8 @@ def test_a_one_case_study_says_1_case(narrow: None, runner: CliRunner, tmp_path:
         *("--out", str(tmp_path / "positions")),
     )
     assert "1 case (1 run, 0 already done, 0 copied)" in " ".join(res.stdout.split())
+    assert_fits(res.stdout)  # the table beside the reference among them
+    assert "state named" in res.stdout
 
 
 # ----- the worker cap -----------------------------------------------------------------------
