@@ -249,10 +249,23 @@ def save_result(sol: Solution, path: str | Path) -> Path:
     return path
 
 
-#: Output times per chunk of a streamed node field in the file, and per block read from the
-#: node stream (a whole number of chunks: each chunk is compressed once).
-STREAM_CHUNK = 1024
-STREAM_BLOCK = 16 * STREAM_CHUNK
+#: Output times read from the node stream per block (about; a whole number of the file's
+#: chunks along time, so that each chunk is compressed once): 10 MB for the default model.
+STREAM_BLOCK = 16384
+
+
+def _chunks(shape: tuple[int, ...], itemsize: int, rows: int | None) -> tuple[int, ...]:
+    """The HDF5 chunk of a node field of ``shape``: h5py's own choice for the whole array
+    (what xarray gets when it writes the array at once), with ``rows`` output times when
+    given (one length along time for every node field, so that blocks of whole chunks fit
+    them all)."""
+    try:
+        from h5py._hl.filters import guess_chunk
+
+        chunk = tuple(int(c) for c in guess_chunk(shape, None, itemsize))
+    except (ImportError, AttributeError, TypeError, ValueError):  # another h5py
+        chunk = (min(shape[0], 1024), *shape[1:])
+    return chunk if rows is None else (rows, *chunk[1:])
 
 
 def save_record(rec: RunRecord, path: str | Path) -> Path:
@@ -293,14 +306,16 @@ def _append_node_fields(
 
     n_t, n_keep = rec.t.size, rec.nodes.size
     assert rec.nodes_file is not None
+    full = (n_t, n_keep, len(DOF_NAMES))
+    rows = _chunks(full, 8, None)[0] if n_t * n_keep > 0 else 1
     with h5netcdf.File(target, "a") as f:
         variables = []
         for name, dims, attrs in _NODE_FIELDS:
             kind = real if name == "v" else np.float64
-            shape = (min(n_t, STREAM_CHUNK), n_keep, len(DOF_NAMES))[: len(dims)]
             options: dict[str, Any] = {}
             if n_t * n_keep > 0:  # as COMPRESSION: shuffle, zlib level 4, Fletcher-32
-                options = {"chunks": shape, "compression": "gzip", "compression_opts": 4}
+                chunks = _chunks(full[: len(dims)], np.dtype(kind).itemsize, rows)
+                options = {"chunks": chunks, "compression": "gzip", "compression_opts": 4}
                 options.update(shuffle=True, fletcher32=True)
             var = f.create_variable(name, dims, kind, fillvalue=kind(np.nan), **options)
             var.attrs.update(attrs)
@@ -309,7 +324,8 @@ def _append_node_fields(
         if "coordinates" in f.attrs:  # xarray put dof_units there for want of a variable
             del f.attrs["coordinates"]
         row = 0
-        for block in NodeStream.blocks(rec.nodes_file, dtype, STREAM_BLOCK):
+        block_rows = rows * max(1, STREAM_BLOCK // rows)
+        for block in NodeStream.blocks(rec.nodes_file, dtype, block_rows):
             n = min(block.size, n_t - row)
             for var, field in zip(variables, ("u", "v", "contact_force"), strict=True):
                 var[row : row + n] = block[field][:n]
