@@ -232,6 +232,10 @@ def test_a_job_removes_its_stream_however_it_ends(model, tmp_path, monkeypatch):
     summary = run_job(model, tmp_path / "done", duration=0.5, figures=False)
     assert summary["status"] == "SUCCESS" and not _streams(tmp_path / "done")
     assert (tmp_path / "done" / "result.nc").is_file()
+    # a study's quick case keeps no result: nothing is streamed, the summary is the same
+    quick = run_job(model, tmp_path / "quick", duration=0.5, figures=False, result=False)
+    assert not (tmp_path / "quick" / "result.nc").exists() and not _streams(tmp_path / "quick")
+    assert quick["positions"] == summary["positions"]
 
     def second_signal(t: float, total: float, steps: int) -> None:
         if t > 0.2:
