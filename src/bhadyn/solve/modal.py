@@ -59,9 +59,12 @@ FloatArray = NDArray[np.float64]
 
 __all__ = ["Mode", "ModalResult", "WhirlStability", "solve_modes", "whirl_stability"]
 
-#: Largest free-DOF count solved with a dense symmetric eigen-solver; above it, ARPACK in
-#: shift-invert mode (about 0 where the stiffness is definite): 20 times faster at 1,500.
-DENSE_LIMIT = 1000
+#: Largest free-DOF count solved with a dense symmetric eigen-solver (or more than half of
+#: them asked for); above it, ARPACK in shift-invert mode (about 0 where the stiffness is
+#: definite): the lowest frequencies to their own round-off (a dense solve holds them to
+#: ε times the largest, 7e-7 relative on the default mesh refined round its touchdown
+#: points), 20 times faster at 1,500 DOFs.
+DENSE_LIMIT = 300
 #: |Re λ| / |λ| above which a gyroscopic mode counts as unstable.
 UNSTABLE_TOL = 1e-7
 
@@ -179,12 +182,12 @@ def _basis(Kf: Any, Mf: Any, n: int) -> tuple[FloatArray, FloatArray]:
     """Lowest ``n`` eigenpairs of (Kf, Mf), mass-normalised."""
     size = Kf.shape[0]
     n = min(n, size)
-    if size <= DENSE_LIMIT:
+    if size <= DENSE_LIMIT or 2 * n > size:
         w, v = sla.eigh(Kf.toarray(), Mf.toarray(), subset_by_index=[0, n - 1])
         return w, v
     # Shift-invert about 0 where Kf is definite: the lowest eigenvalues to round-off of their
-    # own size. (A dense solve, or a shift of −1e-6 of the largest K/M ratio, holds them only
-    # to ε times the largest: 6e-6 relative on a mesh refined round touchdown points.)
+    # own size (a shift of −1e-6 of the largest K/M ratio held them to 6e-6 relative on a
+    # mesh refined round touchdown points).
     sigma = (
         0.0 if is_definite(Kf) else -1e-6 * float(abs(Kf.diagonal()).max() / Mf.diagonal().max())
     )
