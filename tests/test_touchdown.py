@@ -266,3 +266,25 @@ def test_critical_speeds_start_the_whirl_branches_at_rest():
     assert_allclose(crit, [6000 / 51, 6000 / 49], rtol=1e-12)
     # the plane mode at 7 Hz has no partner at speed: it starts no branch
     assert len(crit) == 2
+
+
+def test_the_refinement_does_not_depend_on_round_off(monkeypatch, rig_modes):
+    """The assembly perturbed by round-off (elements in reverse order, nudged by 4 ulp: what
+    another processor's BLAS does) gives the same contact set, the same refined mesh and the
+    same frequencies: no decision sits on round-off."""
+    from bhadyn.fe.assembly import ROUNDOFF_PERTURBATION_ENV
+
+    monkeypatch.setenv(ROUNDOFF_PERTURBATION_ENV, "1")
+    model = rig_modes.system.model
+    perturbed = solve_modes(model, rpms=[0], count=10)
+    assert perturbed.static is not None and rig_modes.static is not None
+    assert np.array_equal(perturbed.system.mesh.s, rig_modes.system.mesh.s)
+    assert np.array_equal(perturbed.static.in_contact, rig_modes.static.in_contact)
+    assert perturbed.refinement is not None and rig_modes.refinement is not None
+    assert perturbed.refinement.levels == rig_modes.refinement.levels
+    # 1e-7: observed 2.3e-9 at 100 elements (the static tolerance 1e-9 carried through)
+    assert_allclose(
+        [m.frequency_hz for m in perturbed.modes],
+        [m.frequency_hz for m in rig_modes.modes],
+        rtol=1e-7,
+    )
