@@ -26,7 +26,7 @@ from bhadyn.solve.mechanism import (
     mechanism_stiffness,
     rigid_body_modes,
 )
-from conftest import LAB_WEIGHT_PER_LENGTH
+from conftest import LAB_EI, LAB_WEIGHT_PER_LENGTH
 
 PINNED_FREE = {"boundary.top": "pinned", "boundary.bit": "free"}
 
@@ -66,35 +66,43 @@ def test_horizontal_pinned_free_is_a_mechanism_on_any_processor(
     model = load_model("lab-rig", {**PINNED_FREE, "boundary.bit_axial": axial})
     system = build_system(model, wall=False)
     rel = mechanism_stiffness(system)
-    # nothing holds the pendulum in a horizontal hole: round-off level, far below the tolerance
+    # nothing holds the pendulum in a horizontal hole: the axial force is cos 90° = 6e-17 of
+    # the weight, far below the tolerance
     assert rel.size == 2 and np.all(np.abs(rel) < 1e-3 * MECHANISM_RTOL)
     with pytest.raises(SolverError, match=r"boundary\.top = 'pinned', boundary\.bit = 'free'"):
         solve_static(model, wall=False)
 
 
-def test_hanging_string_is_held_by_its_tension() -> None:
+@pytest.mark.parametrize("elements", [100, 400, 1000])
+def test_hanging_string_is_held_by_its_tension_on_any_mesh(elements: int) -> None:
     """Vertical hole, pinned top, free bit: the pendulum is held by the tension of its weight.
 
-    Its stiffness Q^T K_g Q equals ∫ N(s) θ'² ds for the rotation about the top; for a unit
-    rotation (slope 1) and the hanging tension N(s) = w s, that is w L² / 2.
-    """
-    model = load_model("lab-rig", {**PINNED_FREE, "wellbore.inclination": 0.0})
+    For the rotation about the top (a constant slope), the mean axial force it feels,
+    ∫ N θ'² ds / ∫ θ'² ds, is the mean of the hanging tension N(s) = w s: w L / 2, a measure
+    that does not depend on the mesh (the first form of this test, against the elastic
+    diagonal, fell below its tolerance from about 370 elements)."""
+    model = load_model(
+        "lab-rig", {**PINNED_FREE, "wellbore.inclination": 0.0, "numerics.elements": elements}
+    )
     system = build_system(model, wall=False)
     assert not is_mechanism(system)
-    Q = free_rigid_modes(system)
-    R = rigid_body_modes(system.mesh.s)
-    # the unit rotation about the top about y: θy = 1, ux = s − L
     L = float(system.mesh.s[-1])
-    rot = R[:, 4] - L * R[:, 0]
-    qf = rot[system.free]
-    assert_allclose(np.linalg.norm(Q @ (Q.T @ qf) - qf), 0.0, atol=1e-9 * np.linalg.norm(qf))
     w = float(np.mean(system.mesh.buoyed_weight))
     assert_allclose(w, LAB_WEIGHT_PER_LENGTH, rtol=1e-3)
-    # the geometric stiffness of the consistent beam element carries 6/5 N/le on the slope:
-    # the rigid rotation's energy is exactly ∫ N ds for the unit slope (rel. 1e-9: assembly)
-    assert_allclose(float(qf @ (system.reduce(system.K) @ qf)), w * L**2 / 2, rtol=1e-6)
-    res = solve_static(model, wall=False)  # stands, straight down: nothing pushes it aside
-    assert np.max(np.abs(res.x)) < 1e-12 and np.max(np.abs(res.y)) < 1e-12
+    euler = math.pi**2 * LAB_EI / L**2
+    # the two rotations (about x and y) alike; rel. 1e-9: the assembly's sums
+    assert_allclose(mechanism_stiffness(system), [w * L / 2 / euler] * 2, rtol=1e-9)
+    # the elastic stiffness adds nothing on these motions but round-off of its own size
+    # (which grows as 12 EI / le³: 3.6e-6 of the geometric part at 1000 elements, the reason
+    # the measure is taken on K_g itself): Q^T K Q is the geometric part
+    Q = free_rigid_modes(system)
+    K = system.reduce(system.K)
+    Kg = system.reduce(system.K_geometric)
+    elastic_scale = float(np.max(np.abs(system.K_elastic.diagonal())))
+    assert_allclose(Q.T @ (K @ Q), Q.T @ (Kg @ Q), rtol=0, atol=1e-13 * elastic_scale)
+    if elements == 100:
+        res = solve_static(model, wall=False)  # stands straight down: nothing pushes it aside
+        assert np.max(np.abs(res.x)) < 1e-12 and np.max(np.abs(res.y)) < 1e-12
 
 
 def test_compressed_pendulum_is_reported_as_buckled_not_as_a_mechanism() -> None:
@@ -124,3 +132,41 @@ def test_perturbation_moves_the_stiffness_in_its_last_digits_only(
     # ... by a few units in the last place (4 ulp nudge, plus the summation order)
     assert np.max(np.abs(K1 - K0)) <= 1e-14 * np.max(np.abs(K0))
     assert math.isfinite(float(np.sum(K1)))
+
+
+@pytest.mark.parametrize("lu", ["as-is", "perturbed", "notices-the-zero-pivot"])
+def test_penalty_newton_from_off_the_wall_passes_a_singular_start(
+    lu: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Pinned top, free bit, horizontal hole, penalty wall, Newton started from the straight
+    string: there the tangent is the singular free-string stiffness (the wall does not touch
+    yet). Whether the LU notices the zero pivot depends on the processor (this one's SuperLU
+    does not: pivots of 1e-16; the third case raises as another's would); either way the
+    regularised step goes on to the wall, and the bit rests on the low side."""
+    import scipy.sparse.linalg as spla
+
+    from bhadyn.solve import statics
+
+    if lu == "perturbed":
+        monkeypatch.setenv(ROUNDOFF_PERTURBATION_ENV, "1")
+    else:
+        monkeypatch.delenv(ROUNDOFF_PERTURBATION_ENV, raising=False)
+    if lu == "notices-the-zero-pivot":
+        calls = []
+        real_splu = spla.splu
+
+        def strict_splu(A, *args, **kwargs):  # type: ignore[no-untyped-def]
+            calls.append(1)
+            if len(calls) == 1:  # the free string's stiffness, at the straight start
+                raise RuntimeError("Factor is exactly singular")
+            return real_splu(A, *args, **kwargs)
+
+        monkeypatch.setattr(statics.spla, "splu", strict_splu)
+    model = load_model("lab-rig", {**PINNED_FREE, "wellbore.contact_stiffness": 1e7})
+    system = build_system(model)
+    start = np.zeros(system.n_dof)
+    res = solve_static(system, wall_model="penalty", q0=start)
+    ref = solve_static(system, wall_model="penalty")
+    assert res.in_contact[0]
+    # the same equilibrium from either start (the potential is convex): 1e-6 of the clearance
+    assert_allclose(res.y, ref.y, rtol=0, atol=1e-6 * 1.5e-3)

@@ -9,22 +9,29 @@ A beam's elastic stiffness is singular exactly on the rigid-body motions
 six of them (three translations :math:`t`, three rotations :math:`\theta`; nodes on the hole
 axis at :math:`z = s`, DOF order as in :mod:`bhadyn.model.mesh`). The supports remove those
 that move a constrained DOF; the rest, the columns of :math:`Q`, are the string's candidate
-mechanisms. The elastic stiffness does nothing to them, the geometric stiffness of the axial
-force may: a string hanging in tension from a pinned top is held as a pendulum by its
-tension, one in a horizontal hole is not. So the string is a mechanism when the smallest
-eigenvalue of the small matrix :math:`Q^T K Q` (``K`` elastic plus geometric) is, in size,
-below :data:`MECHANISM_RTOL` times the elastic scale :math:`Q^T \operatorname{diag}(K_e) Q` of
-the same motions.
+mechanisms. On them the elastic stiffness is zero by construction (``K_e Q = 0``, tested), so
+the tangent stiffness :math:`Q^T K Q` is the geometric stiffness of the axial force
+:math:`Q^T K_g Q`, computed as such, without the round-off of the elastic part: a string
+hanging in tension from a pinned top is held as a pendulum by its tension; one in a horizontal
+hole, with no axial force, is not.
 
-The test is a stated tolerance on a quantity that round-off changes only in its last digits
-(the elastic part of :math:`Q^T K Q` is zero to about 1e-15 of the scale): unlike a
-factorisation that may or may not notice a zero pivot, its verdict does not depend on the
-processor. It costs a few sparse products, whatever the mesh.
+The measure is mesh-independent: the generalised eigenvalues :math:`\mu` of
+:math:`Q^T K_g Q\, v = \mu\, Q^T K_{g1} Q\, v`, with :math:`K_{g1}` the geometric stiffness
+of a unit tension, are the mean axial force (N, tension positive) that each free rigid motion
+feels, :math:`\int N \theta'^2 ds / \int \theta'^2 ds`. The string is a mechanism when one is
+below :data:`MECHANISM_RTOL` of the string's Euler load :math:`\pi^2 EI / L^2` in size; a
+negative one beyond that is a string its axial load pushes over (unstable, not free).
+
+Unlike a factorisation that may or may not notice a zero pivot, the verdict is a stated
+tolerance on a quantity that round-off moves only in its last digits, the same on any
+processor and any mesh. It costs a few sparse products.
 
 All values SI.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,13 +49,11 @@ __all__ = [
     "rigid_body_modes",
 ]
 
-#: A candidate rigid motion whose stiffness (geometric, from the axial force) is below this
-#: fraction of its elastic scale is free: a mechanism. Round-off leaves about 1e-15 there;
-#: the tension of the 2 m PMMA rod of ``lab-rig`` hanging from a pinned top in a vertical hole
-#: gives 5.0e-9 on the default mesh (4.7e-9 at 0.3 rad from vertical): a margin of 50 on that
-#: side and of 1e5 on the round-off side. The scale grows as the elements shorten (12 EI/le³),
-#: so a string whose tension is that small on a very fine mesh is called a mechanism.
-MECHANISM_RTOL = 1e-10
+#: A free rigid motion held by a mean axial force below this fraction of the string's Euler
+#: load π² EI_max / L² is a mechanism. Round-off leaves about 1e-16 of it (a horizontal hole's
+#: cos 90° = 6e-17 of the weight); ``lab-rig`` hanging from a pinned top in a vertical hole
+#: feels 1.02 of it (its mean tension w L / 2), on any mesh.
+MECHANISM_RTOL = 1e-9
 
 
 def rigid_body_modes(s: FloatArray) -> FloatArray:
@@ -91,20 +96,32 @@ def free_rigid_modes(system: System) -> FloatArray:
 
 
 def mechanism_stiffness(system: System) -> FloatArray:
-    """The stiffness of each free rigid motion relative to its elastic scale: the eigenvalues
-    of :math:`Q^T K Q` over the largest of :math:`Q^T \\operatorname{diag}(K_e) Q`,
-    dimensionless, shape (k,), ascending; a value below :data:`MECHANISM_RTOL` in size is a
-    mechanism, a negative one beyond it a string that its axial load buckles.
-    """
+    r"""The mean axial force each free rigid motion of the string feels, relative to the
+    string's Euler load :math:`\pi^2 EI_{max} / L^2` (dimensionless, shape (k,), ascending;
+    see the module): a value below :data:`MECHANISM_RTOL` in size is a mechanism, a negative
+    one beyond it a string its axial load pushes over."""
+    from bhadyn.fe import unit_geometric_stiffness
+
     Q = free_rigid_modes(system)
     if Q.shape[1] == 0:
         return np.zeros(0)
-    K = system.reduce(system.K)
-    diag = np.abs(system.reduce(system.K_elastic).diagonal())
-    scale = float(np.max(np.sum(diag[:, None] * Q**2, axis=0)))
-    S = Q.T @ (K @ Q)
-    lam = np.linalg.eigvalsh(0.5 * (S + S.T))
-    return np.asarray(lam / max(scale, 1e-300), dtype=float)
+    mesh = system.mesh
+    Kg = system.reduce(system.K_geometric)
+    Kg1 = system.reduce(unit_geometric_stiffness(system.model, mesh))
+    S = Q.T @ (Kg @ Q)
+    B = Q.T @ (Kg1 @ Q)
+    # B = ∫ θ'² ds of each motion, positive for the rotations that the top's fixed translation
+    # leaves free (a free translation would have B = 0: nothing but an axial force's slope work
+    # holds it, and there is none)
+    b = np.linalg.eigvalsh(0.5 * (B + B.T))
+    if b.size and b[0] <= 1e-12 * max(float(b[-1]), 1e-300):
+        return np.zeros(Q.shape[1])  # a free rigid motion without slope: nothing holds it
+    L_factor = np.linalg.cholesky(0.5 * (B + B.T))
+    inv = np.linalg.inv(L_factor)
+    mu = np.linalg.eigvalsh(inv @ (0.5 * (S + S.T)) @ inv.T)
+    length = float(mesh.s[-1] - mesh.s[0])
+    euler = math.pi**2 * float(np.max(mesh.youngs_modulus * mesh.second_moment)) / length**2
+    return np.asarray(mu / euler, dtype=float)
 
 
 def is_mechanism(system: System) -> bool:

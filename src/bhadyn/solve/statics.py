@@ -370,15 +370,14 @@ def _penalty_newton(system: System, f_full: FloatArray, q: FloatArray) -> tuple[
         g = Kf @ qf - ff - fc[free]
         assert Kc is not None
         H = (Kf + system.reduce(Kc)).tocsc()
+        # A pivot that is exactly zero (a rigid motion the wall does not hold yet) and a tiny
+        # one alike go to the regularised step below: whether the factorisation notices one
+        # depends on the processor, so neither may decide the outcome (a mechanism that no
+        # wall holds was refused before Newton, bhadyn.solve.mechanism).
         try:
-            lu = spla.splu(H)
-        except RuntimeError as exc:
-            raise SolverError(
-                f"static solve: the stiffness matrix is singular ({exc}); the supports "
-                f"(boundary.top = {mdl.boundary.top!r}, boundary.bit = {mdl.boundary.bit!r}) "
-                "leave the string free to move as a rigid body"
-            ) from None
-        dq = -lu.solve(g)
+            dq = -spla.splu(H).solve(g)
+        except RuntimeError:
+            dq = np.full(g.shape, math.nan)
         slope = float(g @ dq) if np.all(np.isfinite(dq)) else math.inf
         # Under a WOB above the free string's Euler load, H is indefinite until the wall takes
         # hold: regularise (Levenberg–Marquardt) until the step descends; the wall bounds Π.
