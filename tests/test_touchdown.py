@@ -236,6 +236,10 @@ def test_the_commands_state_the_refinement(runner):
     assert out.exit_code == 0, out.output
     text = " ".join(out.stdout.split())
     assert "refined round the touchdown points" in text and "exact to ±1.24 mm" in text
+    # per length, inside the contact intervals: about w (0.23 N/m; observed 0.29 at the
+    # grading of the refined elements), not the touchdown reaction over 1.24 mm (25 N/m)
+    per_length = float(text.split("inside the contact intervals up to ")[1].split()[0])
+    assert 0.5 * W < per_length < 2.0 * W
     out = runner.invoke(app, ["modes", "lab-rig", "--rpm", "0", "--count", "4"])
     assert out.exit_code == 0, out.output
     text = " ".join(out.stdout.split())

@@ -119,10 +119,23 @@ def static(
         console.print("no wall contact")
     if res.refinement is not None:
         console.print(_refinement_line(res.refinement), highlight=False)
-    console.print(
-        f"max side force {res.side_force.max():.4g} N at a node, "
-        f"{res.side_force_per_length.max():.4g} N/m"
-    )
+    on = res.in_contact
+    inner = on[1:-1] & on[:-2] & on[2:]  # not an end of a contact interval
+    per_length = res.side_force_per_length[1:-1][inner]
+    if per_length.size:
+        # an interval's end node carries a span's point reaction: per length it only grows
+        # as the elements there shrink, so it is left out of the per-length maximum
+        console.print(
+            f"max side force {res.side_force.max():.4g} N at a node; inside the contact "
+            f"intervals up to {per_length.max():.4g} N/m (their end nodes carry the free "
+            "spans' point reactions)",
+            highlight=False,
+        )
+    else:
+        console.print(
+            f"max side force {res.side_force.max():.4g} N at a node, "
+            f"{res.side_force_per_length.max():.4g} N/m"
+        )
     table = Table(title="support reactions")
     for col in ("support", "Fx N", "Fy N", "Fz N", "Mx N·m", "My N·m", "Mz N·m"):
         table.add_column(col, justify="right")
