@@ -170,3 +170,24 @@ def test_penalty_newton_from_off_the_wall_passes_a_singular_start(
     assert res.in_contact[0]
     # the same equilibrium from either start (the potential is convex): 1e-6 of the clearance
     assert_allclose(res.y, ref.y, rtol=0, atol=1e-6 * 1.5e-3)
+
+
+@pytest.mark.parametrize(("smallest", "definite"), [(1e-6, True), (1e-12, False), (-1e-12, False)])
+def test_definiteness_is_decided_with_a_stated_margin(smallest: float, definite: bool) -> None:
+    """A stability verdict (``is_definite``) needs the smallest eigenvalue, relative to the
+    diagonal, above DEFINITE_RTOL = 1e-10: one within round-off of zero is not definite on any
+    processor, whether or not an unshifted Cholesky would get through it."""
+    import scipy.sparse as sp
+
+    from bhadyn.solve.wall_algebra import DEFINITE_RTOL, is_definite
+
+    assert 1e-12 < DEFINITE_RTOL < 1e-6
+    n = 40
+    rng = np.random.default_rng(3)
+    V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    lam = np.linspace(1.0, 2.0, n)
+    lam[0] = smallest
+    A = (V * lam) @ V.T
+    d = np.sqrt(np.abs(np.diag(A)))
+    H = sp.csr_matrix(A / np.outer(d, d) * 3.0)  # unit-ish diagonal, scaled by 3
+    assert is_definite(H) is definite

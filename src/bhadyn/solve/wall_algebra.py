@@ -9,7 +9,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.linalg import LinAlgError, cholesky_banded
 
-__all__ = ["banded_cholesky", "is_definite", "tangent_map"]
+__all__ = ["DEFINITE_RTOL", "banded_cholesky", "is_definite", "tangent_map"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -36,9 +36,21 @@ def banded_cholesky(ab: NDArray[np.float64]) -> NDArray[np.float64] | None:
         return None
 
 
-def is_definite(H: sp.spmatrix) -> bool:
-    """Whether the symmetric sparse ``H`` is positive definite (Cholesky without a shift)."""
-    return H.shape[0] == 0 or banded_cholesky(_upper_banded(H)[0]) is not None
+#: ``H`` counts as positive definite when ``H − τ diag(|H|)`` is, τ this: a stated margin, so
+#: that a matrix whose smallest eigenvalue (scaled by its diagonal) sits within round-off of
+#: zero is not called definite on one processor and indefinite on another. Stability verdicts
+#: seen so far hold by 5e-8 or more either way (+3e-7 and −2e-7 on ``lab-rig`` either side of
+#: its buckling WOB on the wall).
+DEFINITE_RTOL = 1e-10
+
+
+def is_definite(H: sp.spmatrix, rtol: float = DEFINITE_RTOL) -> bool:
+    """Whether the symmetric sparse ``H`` is positive definite by the margin ``rtol``: whether
+    the Cholesky factorisation of ``H − rtol · diag(|H|)`` succeeds."""
+    if H.shape[0] == 0:
+        return True
+    shifted = H - sp.diags(rtol * np.abs(H.diagonal())) if rtol > 0 else H
+    return banded_cholesky(_upper_banded(shifted)[0]) is not None
 
 
 def tangent_map(
