@@ -127,6 +127,7 @@ def test_a_study_survives_a_killed_worker(
                 assert time.monotonic() < end, "timed out waiting for the first case"
                 time.sleep(0.05)
             back = {p.parent.name for p in out.glob(f"cases/*/{CASE_FILE}")}
+            assert len(back) < len(CASES), back  # cases still to come: the kill is mid-study
             # The client releases a result as it takes it; give that message a moment to
             # reach the scheduler (bounded: a client that kept its results never would).
             end = time.monotonic() + RELEASE_TIMEOUT
