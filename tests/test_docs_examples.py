@@ -62,11 +62,13 @@ EXEMPT = {
 }
 
 #: Examples that run in the slow suite only: full-form studies and maps (tens of runs), the
-#: cluster's, and the two heaviest short ones (on 2 cores shared with other work: 70 s for
-#: ``study all --short``, 35 s for the map and its report).
+#: cluster's, the two heaviest short ones (on 2 cores shared with other work: 70 s for
+#: ``study all --short``, 35 s for the map and its report) and one that repeats others.
 SLOW = {
     ("docs/studies.md", "bhadyn study all --short"),  # 10 short runs and 4 studies' files
     ("docs/reports.md", "bhadyn report bhadyn-map"),  # a short map first
+    # the full position run of docs/studies.md again, with a report as `run --report` has
+    ("docs/reports.md", "bhadyn study positions --report"),
     ("docs/studies.md", "bhadyn study rpm "),  # 4 full runs
     ("docs/studies.md", "bhadyn study wob "),  # 4 full runs
     ("docs/studies.md", "bhadyn study friction "),  # 4 full runs
