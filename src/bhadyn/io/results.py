@@ -23,6 +23,7 @@ the stream a block at a time: the same file either way.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -176,14 +177,20 @@ def _dataset(
     model = sol.model
     meas = np.asarray(model.numerics.measuring_positions, dtype=float)
     n_t = sol.t.size
-    shape = (n_t, meas.size)
-
-    def per_position(values: list[FloatArray]) -> FloatArray:
-        return np.array(values, dtype=float).reshape(meas.size, n_t).T.reshape(shape)
-
-    x_m, y_m = per_position([k.x for k in tracks]), per_position([k.y for k in tracks])
-    gaps = per_position([np.hypot(k.x, k.y) - k.clearance for k in tracks])
     real = _velocity_type(model)
+
+    def per_position(values: Callable[[Track], FloatArray]) -> NDArray[Any]:
+        # one position at a time, cast on assignment: memory holds one position's series in
+        # float64 at a time, not all of them (the numbers of a cast of the whole array)
+        out = np.empty((n_t, meas.size), dtype=real)
+        for j, k in enumerate(tracks):
+            out[:, j] = values(k)
+        return out
+
+    def whirl(k: Track) -> FloatArray:
+        x, y = np.ascontiguousarray(k.x), np.ascontiguousarray(k.y)
+        return np.unwrap(np.arctan2(y, x)) if n_t else x
+
     data: dict[str, Any] = {}
     if node_fields is not None:
         u, v, fc = node_fields
@@ -191,21 +198,29 @@ def _dataset(
             data[name] = (dims, values, dict(attrs))
     data["clearance"] = (("node",), sol.clearance[keep], {"units": "m"})
     centre = ("time", "position")
-    data["x"] = (centre, x_m.astype(real), {"units": "m", "long_name": "centre x (right)"})
-    data["y"] = (centre, y_m.astype(real), {"units": "m", "long_name": "centre y (high side)"})
+    data["x"] = (
+        centre,
+        per_position(lambda k: k.x),
+        {"units": "m", "long_name": "centre x (right)"},
+    )
+    data["y"] = (
+        centre,
+        per_position(lambda k: k.y),
+        {"units": "m", "long_name": "centre y (high side)"},
+    )
     data["radial_gap"] = (
-        ("time", "position"),
-        gaps.astype(real),
+        centre,
+        per_position(lambda k: np.hypot(k.x, k.y) - k.clearance),
         {"units": "m", "long_name": "r - clearance (positive: pressed into the wall)"},
     )
     data["position_contact_force"] = (
-        ("time", "position"),
-        per_position([k.contact_force for k in tracks]).astype(real),
+        centre,
+        per_position(lambda k: k.contact_force),
         {"units": "N"},
     )
     data["whirl_angle"] = (
-        ("time", "position"),
-        (np.unwrap(np.arctan2(y_m, x_m), axis=0) if n_t else x_m).astype(real),
+        centre,
+        per_position(whirl),
         {"units": "rad", "long_name": "polar angle of the centre, unwrapped"},
     )
     return xr.Dataset(
