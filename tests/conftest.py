@@ -103,6 +103,36 @@ def make_uniform() -> Callable[..., BHAModel]:
     return uniform_model
 
 
+def span_mode(res: Any, s_lo: float, s_hi: float) -> Any:
+    """The lowest mode of a modal result ``res`` whose kinetic energy is > 90 % vertical motion
+    (uy) of the nodes in [s_lo, s_hi] m from the bit: a span's own mode."""
+    from bhadyn.model import DOF_PER_NODE, UY
+
+    system = res.system
+    free = system.free
+    node, local = free // DOF_PER_NODE, free % DOF_PER_NODE
+    s = system.mesh.s[node]
+    Mf = system.reduce(system.M)
+    for mode in res.modes:
+        phi = mode.shape.real
+        e = phi * (Mf @ phi)
+        if e[(local == UY) & (s >= s_lo) & (s <= s_hi)].sum() > 0.9 * e.sum():
+            return mode
+    raise AssertionError("no span mode")
+
+
+#: A CLI run of about a second: coarse mesh, 300 r/min, one revolution discarded, the default
+#: measuring positions (``--set`` values).
+TINY_SETS = [
+    "numerics.elements=24",
+    "solver.dt=0.002",
+    "solver.output_interval=0.004",
+    "operation.ramp_time=0.2",
+    "window.transient_revolutions=1",
+    "operation.rpm=300",
+]
+
+
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption(
         "--perturb-roundoff",

@@ -24,20 +24,11 @@ from bhadyn.cli.app import app
 from bhadyn.model import DEFAULT_MODEL, ModelError
 from bhadyn.studies import Study, StudyError, available_cores, capped_workers, plan_cases
 from bhadyn.studies.executors import Task, execute_pool
+from conftest import TINY_SETS
 
 #: The terminal width every check here is made at (columns).
 WIDTH = 80
 
-#: A run of about a second: coarse mesh, 300 r/min, one revolution discarded, the default
-#: measuring positions (their mean y, -0.4 to -1.5 mm, were cut to "-0.4…" at 80 columns).
-TINY_SETS = [
-    "numerics.elements=24",
-    "solver.dt=0.002",
-    "solver.output_interval=0.004",
-    "operation.ramp_time=0.2",
-    "window.transient_revolutions=1",
-    "operation.rpm=300",
-]
 #: The same for a study, map or calibration (revolutions instead of a duration).
 TINY_CASE = [*TINY_SETS[:5], "solver.revolutions=3"]
 

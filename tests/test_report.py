@@ -32,18 +32,10 @@ from bhadyn.studies import (
     parse_axis,
     run_state_map,
 )
+from conftest import TINY_SETS
 
 REPO = Path(__file__).resolve().parents[1]
 
-#: A run of a second: coarse mesh, 300 r/min, one revolution discarded and two measured.
-TINY_SETS = [
-    "numerics.elements=24",
-    "solver.dt=0.002",
-    "solver.output_interval=0.004",
-    "operation.ramp_time=0.2",
-    "window.transient_revolutions=1",
-    "operation.rpm=300",
-]
 TINY_DURATION = "0.8"
 #: The same as overrides of a study or map (revolutions instead of a duration).
 TINY_MAP = [*TINY_SETS[:5], "solver.revolutions=3"]

@@ -30,7 +30,13 @@ from bhadyn import default_model
 from bhadyn.fe import build_system
 from bhadyn.model import DOF_PER_NODE, TX, TY, UX, UY, load_model
 from bhadyn.solve import solve_modes, solve_static
-from conftest import LAB_CLEARANCE, LAB_EI, LAB_MASS_PER_LENGTH, LAB_WEIGHT_PER_LENGTH
+from conftest import (
+    LAB_CLEARANCE,
+    LAB_EI,
+    LAB_MASS_PER_LENGTH,
+    LAB_WEIGHT_PER_LENGTH,
+    span_mode,
+)
 
 EI, W, C = LAB_EI, LAB_WEIGHT_PER_LENGTH, LAB_CLEARANCE
 A_PIN = (24 * EI * C / W) ** 0.25
@@ -278,17 +284,7 @@ def test_built_in_models(name):
 
 def _span_mode(res, s_lo, s_hi):
     """Lowest frequency (Hz) whose kinetic energy is > 90 % vertical motion in [s_lo, s_hi]."""
-    system = res.system
-    free = system.free
-    node, local = free // DOF_PER_NODE, free % DOF_PER_NODE
-    s = system.mesh.s[node]
-    Mf = system.reduce(system.M)
-    for mode in res.modes:
-        phi = mode.shape.real
-        e = phi * (Mf @ phi)
-        if e[(local == UY) & (s >= s_lo) & (s <= s_hi)].sum() > 0.9 * e.sum():
-            return mode.frequency_hz
-    raise AssertionError("no span mode")
+    return span_mode(res, s_lo, s_hi).frequency_hz
 
 
 def _beam_hz(beta_l, length):

@@ -28,7 +28,13 @@ from bhadyn.model import DOF_PER_NODE, UY, build_mesh, load_model
 from bhadyn.solve import buckling_analysis, solve_modes, solve_static
 from bhadyn.solve.static_wall import FORCE_RTOL
 from bhadyn.solve.touchdown import REFINE_LEVELS
-from conftest import LAB_CLEARANCE, LAB_EI, LAB_MASS_PER_LENGTH, LAB_WEIGHT_PER_LENGTH
+from conftest import (
+    LAB_CLEARANCE,
+    LAB_EI,
+    LAB_MASS_PER_LENGTH,
+    LAB_WEIGHT_PER_LENGTH,
+    span_mode,
+)
 
 EI, W, C = LAB_EI, LAB_WEIGHT_PER_LENGTH, LAB_CLEARANCE
 A_PIN = (24 * EI * C / W) ** 0.25
@@ -46,19 +52,7 @@ def _beam_hz(beta_l: float, length: float) -> float:
     return beta_l**2 / (2 * math.pi * length**2) * math.sqrt(EI / LAB_MASS_PER_LENGTH)
 
 
-def _span_mode(res, s_lo, s_hi):
-    """The lowest mode whose kinetic energy is > 90 % vertical motion in [s_lo, s_hi] m."""
-    system = res.system
-    free = system.free
-    node, local = free // DOF_PER_NODE, free % DOF_PER_NODE
-    s = system.mesh.s[node]
-    Mf = system.reduce(system.M)
-    for mode in res.modes:
-        phi = mode.shape.real
-        e = phi * (Mf @ phi)
-        if e[(local == UY) & (s >= s_lo) & (s <= s_hi)].sum() > 0.9 * e.sum():
-            return mode
-    raise AssertionError("no span mode")
+_span_mode = span_mode
 
 
 @pytest.fixture(scope="module", params=[None, 200], ids=["default-mesh", "twice-as-fine"])
